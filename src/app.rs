@@ -82,6 +82,7 @@ pub fn run(opts: &RunOptions, sink: Sink) -> Result<RunOutcome, RunError> {
         let results = ResultsFile::create(&output, &meta)?;
         let mut interp = Interpreter::new(commands::registry(), Session::new(opts.seed, Some(results)));
         interp.host.script_dir = opts.script.parent().map(Path::to_path_buf).unwrap_or_default();
+        interp.host.script_source = meta.script_source.clone();
         match sink {
             Sink::Stdout => {}
             Sink::Capture(c) => interp.set_output(Box::new(c)),

@@ -55,6 +55,8 @@ pub struct Session {
     pub bodies: BTreeMap<String, impact_dem::BodyId>,
     /// Directory of the main script: relative file names in commands resolve against it.
     pub script_dir: std::path::PathBuf,
+    /// Text of the main script (provenance written into sample files).
+    pub script_source: String,
     /// Grain templates (`grain template`): filled meshes placed by `grain create`.
     pub templates: BTreeMap<String, impact_grains::GrainTemplate>,
     /// Grains placed so far; a grain's `GrainId` is its index.
@@ -93,6 +95,7 @@ impl Session {
             zones: None,
             bodies: BTreeMap::new(),
             script_dir: std::path::PathBuf::new(),
+            script_source: String::new(),
             templates: BTreeMap::new(),
             grains: Vec::new(),
             bond_params: BTreeMap::new(),

@@ -11,6 +11,7 @@ mod history;
 mod material;
 mod model;
 mod sample;
+mod sample_io;
 mod snapshot;
 mod wall;
 mod zone;
@@ -35,6 +36,7 @@ pub fn registry() -> Registry<Session> {
     functions::register(&mut r);
     zone::register(&mut r);
     sample::register(&mut r);
+    sample_io::register(&mut r);
     drop::register(&mut r);
     snapshot::register(&mut r);
     r.add_event("cycle", "after every step of `cycle` and `solve`; the function gets the step count");
@@ -85,6 +87,7 @@ pub const ENGINE_CODES: &[(&str, &str)] = &[
     ("impact::output::name", "a name that cannot name an HDF5 dataset"),
     ("impact::output::write", "the results file could not be written"),
     ("impact::sample::exists", "`sample generate` ran already (one sample per run)"),
+    ("impact::sample::file", "a sample file that cannot be written or read, or does not match the script's templates"),
     ("impact::sample::generation", "a sample could not be generated or compacted (names the stage and the void ratio reached)"),
     ("impact::sample::gradation", "an unknown or malformed sieve table or grading name"),
     ("impact::sample::kind", "an unknown grain kind for `sample generate`"),

@@ -8,6 +8,8 @@ use super::{engine_error, v3};
 use crate::session::Session;
 use impact_dem::trimesh::TriMesh;
 use impact_dem::{ModelKind, PairLaw, Vec3};
+use crate::output::sample_file::SampleRecord;
+use impact_grains::GrainPlacement;
 use std::ops::Range;
 use impact_grains::{
     Envelope, FillParams, PackingTemplate, Sample, SampleSpec, SieveTable, fill_mesh, generate_sample, percent_passing,
@@ -36,6 +38,8 @@ pub struct SampleState {
     pub volumes: Vec<f64>,
     /// Sum of `volumes` [m^3].
     pub solid_volume: f64,
+    /// What `sample save` writes: the templates and the poses the grains were placed at.
+    pub record: SampleRecord,
 }
 
 pub(super) fn register(r: &mut Registry<Session>) {
@@ -265,12 +269,18 @@ fn generate(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
             .at(a.command_span())
             .with_help("see the message: raise `max_steps` or `max_stress`, or lower `compaction_friction`")
     })?;
-    let base = v3(a.vec3("base"));
-    let state = match &names {
-        Some(names) => place_templates(it, a, names, &sample, kind, material, base, spec.radius)?,
-        None => place(it, &templates, &sample, material, base, spec.radius)?,
+    let record = SampleRecord {
+        templates,
+        template_names: names,
+        grains: sample.grains.clone(),
+        mould_radius: spec.radius,
+        void_ratio: sample.void_ratio,
+        ratio: sample.ratio,
+        seed: spec.seed,
+        script_source: it.host.script_source.clone(),
     };
-    it.host.sample = Some(state);
+    let placement = Placement { kind, material, base: v3(a.vec3("base")) };
+    it.host.sample = Some(place_record(it, a, record, placement)?);
     if spec.keep_rest_damping {
         keep_rest_damping(it, a, material, spec.rest_damping)?;
     }
@@ -286,7 +296,7 @@ fn keep_rest_damping(it: &mut Interp, a: &Args, material: impact_dem::MaterialId
 }
 
 /// Rigid (default) or bonded with the named bond property; bonded needs `templates`.
-fn grain_kind(it: &Interp, a: &Args, have_templates: bool) -> Result<GrainKind, RuntimeError> {
+pub(super) fn grain_kind(it: &Interp, a: &Args, have_templates: bool) -> Result<GrainKind, RuntimeError> {
     match a.opt_str("kind").unwrap_or("rigid") {
         "rigid" => Ok(GrainKind::Rigid),
         "bonded" => {
@@ -306,28 +316,49 @@ fn grain_kind(it: &Interp, a: &Args, have_templates: bool) -> Result<GrainKind, 
     }
 }
 
+/// How `sample generate` or `sample load` adds the grains to the session's world.
+#[derive(Clone, Copy)]
+pub(super) struct Placement {
+    /// Rigid clumps or bonded clusters.
+    pub kind: GrainKind,
+    /// Material of the grains.
+    pub material: impact_dem::MaterialId,
+    /// Centre of the mould's floor [m].
+    pub base: Vec3,
+}
+
+/// Adds the grains of `record` at their poses (offset by `p.base`): through `place_grain` when
+/// the record names `grain template`s (rigid clumps or bonded clusters), else as rigid clumps of
+/// its own templates.
+pub(super) fn place_record(it: &mut Interp, a: &Args, record: SampleRecord, p: Placement) -> Result<SampleState, RuntimeError> {
+    let mut st = SampleState {
+        base: p.base,
+        radius: record.mould_radius,
+        spheres: Vec::new(),
+        sizes: Vec::new(),
+        volumes: Vec::new(),
+        solid_volume: 0.0,
+        record,
+    };
+    match st.record.template_names.clone() {
+        Some(names) => place_templates(it, a, &names, &mut st, p)?,
+        None => place(it, &mut st, p)?,
+    }
+    Ok(st)
+}
+
 /// Adds the grains at rest through `place_grain` (rigid clumps or bonded clusters of the
 /// named templates).
-#[allow(clippy::too_many_arguments)]
-fn place_templates(
-    it: &mut Interp,
-    a: &Args,
-    names: &[String],
-    sample: &Sample,
-    kind: GrainKind,
-    material: impact_dem::MaterialId,
-    base: Vec3,
-    radius: f64,
-) -> Result<SampleState, RuntimeError> {
-    let mut st = SampleState { base, radius, spheres: Vec::new(), sizes: Vec::new(), volumes: Vec::new(), solid_volume: 0.0 };
-    for g in &sample.grains {
+fn place_templates(it: &mut Interp, a: &Args, names: &[String], st: &mut SampleState, p: Placement) -> Result<(), RuntimeError> {
+    for k in 0..st.record.grains.len() {
+        let g: GrainPlacement = st.record.grains[k];
         let grain = NewGrain {
             template: &names[g.template],
-            at: base + g.position,
+            at: p.base + g.position,
             size: g.size,
             rotation: g.orientation,
-            kind,
-            material,
+            kind: p.kind,
+            material: p.material,
         };
         let id = place_grain(&mut it.host, &grain).map_err(|e| e.at(a.command_span()))?;
         let placed = &it.host.grains[id.0 as usize];
@@ -337,38 +368,24 @@ fn place_templates(
         st.volumes.push(volume);
         st.solid_volume += volume;
     }
-    Ok(st)
+    Ok(())
 }
 
 /// Adds the grains at rest to the session's world as rigid clumps.
-fn place(
-    it: &mut Interp,
-    templates: &[PackingTemplate],
-    sample: &Sample,
-    material: impact_dem::MaterialId,
-    base: Vec3,
-    radius: f64,
-) -> Result<SampleState, RuntimeError> {
-    let density = it.host.world.material(material).map_or(0.0, |m| m.density);
-    let mut st = SampleState {
-        base,
-        radius,
-        spheres: Vec::new(),
-        sizes: Vec::new(),
-        volumes: Vec::new(),
-        solid_volume: 0.0,
-    };
-    for g in &sample.grains {
-        let clump = scaled_clump(&templates[g.template], g.scale, density)
+fn place(it: &mut Interp, st: &mut SampleState, p: Placement) -> Result<(), RuntimeError> {
+    let density = it.host.world.material(p.material).map_or(0.0, |m| m.density);
+    for k in 0..st.record.grains.len() {
+        let g = st.record.grains[k];
+        let clump = scaled_clump(&st.record.templates[g.template], g.scale, density)
             .map_err(|e| RuntimeError::new("impact::sample::generation", e.to_string()))?;
         let first = it.host.world.sphere_count();
-        it.host.world.add_clump(&clump, base + g.position, g.orientation, material).map_err(engine_error)?;
+        it.host.world.add_clump(&clump, p.base + g.position, g.orientation, p.material).map_err(engine_error)?;
         st.spheres.push(first..it.host.world.sphere_count());
         st.sizes.push(g.size);
         st.volumes.push(clump.properties.volume);
         st.solid_volume += clump.properties.volume;
     }
-    Ok(st)
+    Ok(())
 }
 
 fn report(it: &mut Interp, s: &Sample, spec: &SampleSpec) -> Result<(), RuntimeError> {

@@ -1,0 +1,93 @@
+//! `sample save` / `sample load`: a run that loads a saved sample gives bitwise the same
+//! results as the run that generated it (the property the quick examples and the
+//! discrepancy workflow rely on), and bad sample files get clear errors.
+
+use impact::app::{self, Capture, RunOptions, Sink};
+use std::path::{Path, PathBuf};
+
+/// A small sample (30 mm-ish grains in a 50 mm mould, 1/100 of the paper's stiffness): the
+/// command of both runs differs, the rest is the same.
+const HEAD: &str = "set seed 5
+material ballast density 2700 kg/m^3 kn 0.52e6 N/m ks 0.26e6 N/m friction 0.85 damping 0.7
+gravity (0, 0, -9.81) m/s^2
+sieve small sizes [19 mm, 26.5 mm] passing [0, 100]
+";
+
+/// After the sample: walls, a generation command (draws the next seed), a short run, a
+/// snapshot (positions, velocities, contact forces).
+const TAIL: &str = "wall plane origin (0, 0, 0) normal (0, 0, 1) material ballast name floor
+wall cylinder base (0, 0, 0) radius 50 mm material ballast
+ball generate box from (-20, -20, 120) mm to (20, 20, 160) mm count 5 radius 4 mm material ballast
+timestep auto safety 0.3
+history ke energy.kinetic every 50
+cycle 1500
+snapshot
+record void_ratio sample.void_ratio
+";
+
+fn meshes() -> String {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/meshes");
+    let list: Vec<String> = (1..=3).map(|k| format!("\"{}\"", root.join(format!("ballast_0{k}.obj")).display())).collect();
+    format!("meshes = [{}]\n", list.join(", "))
+}
+
+fn run(dir: &Path, name: &str, text: &str) -> Result<(Vec<(String, Vec<u64>)>, String), String> {
+    let script = dir.join(name);
+    std::fs::write(&script, text).unwrap();
+    let out = dir.join(format!("{name}.h5"));
+    let capture = Capture::default();
+    let opts = RunOptions { script, output: Some(out.clone()), threads: Some(1), seed: None, command_line: String::new() };
+    match app::run(&opts, Sink::Capture(capture.clone())) {
+        Ok(_) => {}
+        Err(app::RunError::Script(s)) => return Err(s.render_plain(100)),
+        Err(other) => return Err(other.to_string()),
+    }
+    let data = impact::output::read_datasets(&out).unwrap();
+    Ok((data.into_iter().map(|(k, v)| (k, v.into_iter().map(f64::to_bits).collect())).collect(), capture.text()))
+}
+
+fn scratch(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("impact-sample-file-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn a_loaded_sample_runs_bit_for_bit_like_the_generated_one() {
+    let dir = scratch("roundtrip");
+    let generate = "sample generate cylinder radius 50 mm height 60 mm void_ratio 0.9 gradation \"small\" meshes meshes spheres 4 material ballast ratio 1e-3\n";
+    let gen_script = format!("{HEAD}{}{generate}sample save \"s.h5\"\n{TAIL}", meshes());
+    let (made, made_text) = run(&dir, "gen.impact", &gen_script).unwrap();
+    assert!(made_text.contains("saved to"), "{made_text}");
+    let load_script = format!("{HEAD}sample load \"s.h5\" material ballast\n{TAIL}");
+    let (loaded, load_text) = run(&dir, "load.impact", &load_script).unwrap();
+    assert!(load_text.contains("loaded from"), "{load_text}");
+    // Guards against comparing two empty runs: the snapshot and the history are there.
+    let names: Vec<&str> = made.iter().map(|(k, _)| k.as_str()).collect();
+    assert!(names.iter().any(|k| k.ends_with("snapshots/1/positions")), "{names:?}");
+    assert!(made.iter().any(|(k, v)| k.ends_with("histories/ke/value") && v.len() >= 30));
+    assert_eq!(made, loaded, "the loaded run differs from the generating run");
+}
+
+#[test]
+fn a_missing_sample_file_is_named() {
+    let dir = scratch("missing");
+    let e = run(&dir, "main.impact", &format!("{HEAD}sample load \"nowhere.h5\" material ballast\n")).unwrap_err();
+    assert!(e.contains("impact::sample::file") && e.contains("nowhere.h5") && e.contains("sample save"), "{e}");
+}
+
+#[test]
+fn a_results_file_is_not_a_sample_file() {
+    let dir = scratch("results");
+    // A results file of an earlier run, given where a sample file is expected.
+    run(&dir, "first.impact", &format!("{HEAD}record x 1\n")).unwrap();
+    let e = run(&dir, "main.impact", &format!("{HEAD}sample load \"first.impact.h5\" material ballast\n")).unwrap_err();
+    assert!(e.contains("impact::sample::file") && e.contains("not a usable sample file"), "{e}");
+}
+
+#[test]
+fn save_needs_a_sample() {
+    let dir = scratch("none");
+    let e = run(&dir, "main.impact", &format!("{HEAD}sample save \"s.h5\"\n")).unwrap_err();
+    assert!(e.contains("impact::sample::none"), "{e}");
+}
