@@ -91,3 +91,34 @@ fn save_needs_a_sample() {
     let e = run(&dir, "main.impact", &format!("{HEAD}sample save \"s.h5\"\n")).unwrap_err();
     assert!(e.contains("impact::sample::none"), "{e}");
 }
+
+/// The sample files the examples load (examples/*/..._sample.h5) are valid and hold what their
+/// make_sample.impact says: each loads, and the void ratio in the session matches the file's.
+#[test]
+fn the_bundled_sample_files_load() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples");
+    let mut found = 0;
+    for (file, grains) in [("quick/coupled_sample.h5", 89.0), ("paper/paper_sample.h5", 0.0)] {
+        let path = root.join(file);
+        if !path.exists() && grains == 0.0 {
+            continue; // not made yet (see examples/paper/make_sample.impact)
+        }
+        found += 1;
+        let rec = impact::output::sample_file::read(&path).unwrap();
+        let dir = scratch(&format!("bundled-{found}"));
+        let script = format!(
+            "{HEAD}sample load \"{}\" material ballast\nprint \"n\", sample.grains, \"e\", sample.void_ratio\n",
+            path.display()
+        );
+        let (_, text) = run(&dir, "main.impact", &script).unwrap();
+        let fields: Vec<&str> = text.lines().last().unwrap().split_whitespace().collect();
+        let (n, e): (f64, f64) = (fields[1].parse().unwrap(), fields[3].parse().unwrap());
+        if grains > 0.0 {
+            assert_eq!(n, grains, "{file}");
+        }
+        assert_eq!(n as usize, rec.grains.len());
+        // The session measures the void ratio from the placed spheres as the generation did.
+        assert!((e - rec.void_ratio).abs() < 1e-5, "{file}: e {e} in the session, {} in the file", rec.void_ratio);
+    }
+    assert!(found >= 1);
+}
