@@ -80,6 +80,7 @@ pub(super) fn register(r: &mut Registry<Session>) {
             ArgSpec::key("rest_damping", ArgKind::Number(Dim::NONE), "contact dashpots (normal and shear) while pressing and resting, fraction of critical (stiff clump packs creep for millions of steps on local damping alone); 0 = off").default("0.5"),
             ArgSpec::flag("keep_rest_damping", "keep the rest dashpot: in the final rest check, and on the grain material's contacts of the session's world afterwards (else both use the material's own law)"),
             ArgSpec::key("density_scale", ArgKind::Number(Dim::NONE), "largest factor on a grain's inertia while pressing and resting (small grains made heavier so they do not set the step; gravity stays on the true mass); 1 = true inertia").default("10"),
+            ArgSpec::key("stage_damping", ArgKind::Number(Dim::NONE), "local damping of the grains while pressing and resting (the material's is restored for the final check); default the material's").optional(),
             ArgSpec::key("safety", ArgKind::Number(Dim::NONE), "time step of the private world, fraction of critical").default("0.3"),
             ArgSpec::key("max_steps", ArgKind::Integer, "step budget of the whole compaction").default("3000000"),
         ],
@@ -245,6 +246,14 @@ fn spec(it: &Interp, a: &Args, material: impact_dem::MaterialId) -> Result<Sampl
     spec.rest_damping = a.f64("rest_damping");
     spec.keep_rest_damping = a.flag("keep_rest_damping");
     spec.density_scale = a.f64("density_scale");
+    spec.stage_damping = a.opt_f64("stage_damping");
+    if let Some(d) = spec.stage_damping
+        && !(0.0..1.0).contains(&d)
+    {
+        return Err(RuntimeError::new("impact::arg::range", format!("stage damping {d}: a local damping coefficient is in [0, 1)"))
+            .at(a.span("stage_damping"))
+            .with_help("the paper's local damping is 0.7; 0.3 rests the soft stages faster (docs/grains.md)"));
+    }
     spec.safety = a.f64("safety");
     spec.max_steps = u64::try_from(a.int("max_steps")).unwrap_or(0);
     Ok(spec)

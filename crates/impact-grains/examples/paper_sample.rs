@@ -2,7 +2,7 @@
 //! 2758.7 mid-line without fines, ten shipped grains of 10 spheres, Table 2 contacts) and
 //! prints each stage's steps: `cargo run --release -p impact-grains --example paper_sample --
 //! [radius_mm height_mm [spheres]]` from the workspace root. Environment overrides for
-//! experiments: `STIFFNESS_SCALE`, `DENSITY_SCALE`, `REST_DAMPING`, `KN` (ks = kn / 2) [N/m],
+//! experiments: `STIFFNESS_SCALE`, `DENSITY_SCALE`, `REST_DAMPING`, `STAGE_DAMPING`, `KN` (ks = kn / 2) [N/m],
 //! `SEED`.
 
 use impact_dem::Material;
@@ -41,6 +41,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     if let Some(v) = env_f64("REST_DAMPING") {
         spec.rest_damping = v;
+    }
+    if let Some(v) = env_f64("STAGE_DAMPING") {
+        spec.stage_damping = Some(v);
     }
     let env = Envelope::as2758_7();
     let s = generate_sample(&templates, &env.mid_curve(0.019), &spec)?;

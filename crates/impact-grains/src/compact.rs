@@ -20,15 +20,16 @@
 //!    lowered step by step (not below `compaction_friction`) only while the platen stalls;
 //! 3. hold the platen, restore the friction, rest (to `settle_ratio`, at most `stage_steps`);
 //! 4. lift the platen off, rest under gravity between floor and wall alone, to `ratio` (at
-//!    most `stage_steps`);
+//!    most `stage_steps`); while the sample then stands above the target, the platen aims
+//!    lower by the excess and stages 2-4 run again (at most `PRESS_ROUNDS` rounds);
 //! 5. restore the true stiffness (when `stiffness_scale` < 1, doubling it every `RAMP_STEPS`)
 //!    and rest to `ratio`;
 //! 6. restore the true inertia and, unless it is kept, remove the rest dashpot, and check the
 //!    rest under the material's own law: the state handed back.
 //!
 //! Stages 2-5 run with a contact dashpot (`rest_damping`, normal and shear) on top of the
-//! material's local damping: local damping alone lets stiff clump packs creep-tip for millions
-//! of steps (crates/impact-dem/tests/clump_rest.rs). They also run density-scaled
+//! material's local damping (or `stage_damping`): local damping alone lets stiff clump packs
+//! creep-tip for millions of steps (crates/impact-dem/tests/clump_rest.rs). They also run density-scaled
 //! (`density_scale`): the small grains are made heavier, so they no longer set the time step;
 //! gravity acts on the true masses, so a state at rest is one at the true inertia.
 
@@ -96,6 +97,12 @@ pub struct SampleSpec {
     /// set the time step. Gravity acts on the true masses, so a state at rest is one at true
     /// inertia; the final check runs with the true inertia.
     pub density_scale: f64,
+    /// Local damping coefficient of the grains while pressing and resting (stages 2-5) [-],
+    /// `None` = the material's; the material's is restored for the final check. On the
+    /// 200 mm pack at 1/1000 of the paper's stiffness the rest after lifting the platen
+    /// ended in 33,650 steps at 0.3 and was still at ratio 3e-2 after 100,000 at 0.7
+    /// (docs/grains.md).
+    pub stage_damping: Option<f64>,
 }
 
 impl SampleSpec {
@@ -103,7 +110,8 @@ impl SampleSpec {
     /// true stiffness, platen at most 0.5 m/s and 20 kPa, intermediate rests to ratio 1e-3 in at
     /// most 100,000 steps, final rest to 1e-5, 2 million steps in all, 16 drop points, time
     /// step 0.3 of the critical step, gravity 9.81 m/s^2, rest dashpots at 0.5 of critical
-    /// (removed for the final check), density scaling up to 10.
+    /// (removed for the final check), density scaling up to 10, the material's local damping
+    /// throughout.
     pub fn new(radius: f64, height: f64, void_ratio: f64, material: Material, seed: u64) -> SampleSpec {
         SampleSpec {
             radius,
@@ -126,6 +134,7 @@ impl SampleSpec {
             rest_damping: 0.5,
             keep_rest_damping: false,
             density_scale: 10.0,
+            stage_damping: None,
         }
     }
 
@@ -160,6 +169,14 @@ impl SampleSpec {
             return Err(GrainError::Invalid {
                 what: "density scale",
                 message: format!("must be >= 1 (1 = true inertia), got {}", self.density_scale),
+            });
+        }
+        if let Some(d) = self.stage_damping
+            && !(d.is_finite() && (0.0..1.0).contains(&d))
+        {
+            return Err(GrainError::Invalid {
+                what: "stage damping",
+                message: format!("must be a local damping coefficient in [0, 1), got {d}"),
             });
         }
         if !(self.safety > 0.0 && self.safety <= 1.0) {
@@ -338,15 +355,18 @@ pub fn generate_sample(
     let loose_void_ratio = c.void_ratio();
     c.press()?;
     let pressed_void_ratio = c.void_ratio();
-    // The held sample may still settle a little: press again while it rests above the target.
-    for _ in 0..PRESS_ROUNDS {
+    // Under the platen the pack is squeezed (its top overlaps the platen, more so at a scaled
+    // stiffness); lifted off, it springs back. While it then rests above the target, the
+    // platen aims lower by the excess and presses again.
+    for round in 1..=PRESS_ROUNDS {
         c.hold()?;
-        if c.void_ratio() <= spec.void_ratio + 0.25 * VOID_RATIO_TOLERANCE {
+        c.release()?;
+        if c.void_ratio() <= spec.void_ratio + 0.25 * VOID_RATIO_TOLERANCE || round == PRESS_ROUNDS {
             break;
         }
+        c.aim -= top_of(&c.world) - c.target_height;
         c.press()?;
     }
-    c.release()?;
     c.stiffen()?;
     c.finish(templates, packing.grains, loose_void_ratio, pressed_void_ratio, curve)
 }
@@ -363,6 +383,9 @@ struct Compaction<'a> {
     solid_volume: f64,
     /// Platen height at the target void ratio [m].
     target_height: f64,
+    /// Height the platen presses down to [m]: `target_height` at first, lowered by what the
+    /// sample stood above the target after each release (`generate_sample`).
+    aim: f64,
     /// Mean sieve size, the length scale of the platen's approach [m].
     mean_size: f64,
     steps: StageSteps,
@@ -377,7 +400,7 @@ struct Compaction<'a> {
     scales: Vec<f64>,
 }
 
-/// Most press-and-hold rounds [-].
+/// Most press-hold-release rounds [-].
 const PRESS_ROUNDS: usize = 4;
 
 /// Half-width of the void ratio band the sample must end in [-] (the brief's +- 0.02).
@@ -438,6 +461,7 @@ impl<'a> Compaction<'a> {
             clumps,
             solid_volume,
             target_height: solid_volume * (1.0 + spec.void_ratio) / area,
+            aim: solid_volume * (1.0 + spec.void_ratio) / area,
             mean_size,
             steps: StageSteps::default(),
             used: 0,
@@ -538,11 +562,17 @@ impl<'a> Compaction<'a> {
             .sum()
     }
 
-    /// Grains at their density-scaled inertia (`scaled`) or at their true inertia.
+    /// Grains at their density-scaled inertia and the stage damping (`scaled`), or at their
+    /// true inertia and the material's local damping.
     fn set_inertia(&mut self, scaled: bool) {
+        let damping = match self.spec.stage_damping {
+            Some(d) if scaled => d,
+            _ => self.spec.material.local_damping,
+        };
         for (&id, &scale) in self.bodies.iter().zip(&self.scales) {
             if let Some(b) = self.world.rigid_body_mut(id) {
                 b.inertia_scale = if scaled { scale } else { 1.0 };
+                b.local_damping = damping;
             }
         }
     }
@@ -555,7 +585,7 @@ impl<'a> Compaction<'a> {
         let (mut window_start, mut window_time) = (self.platen_height(), 0.0);
         // NOTE: the speed is cut to land the platen on the target; a tolerance ends it.
         loop {
-            let gap = self.platen_height() - self.target_height;
+            let gap = self.platen_height() - self.aim;
             if gap <= 1e-4 * self.mean_size {
                 break;
             }
@@ -621,7 +651,7 @@ impl<'a> Compaction<'a> {
         }
         let clear = top_of(&self.world) + self.mean_size;
         self.jump_platen(clear)?;
-        self.steps.release = self.used - before;
+        self.steps.release += self.used - before;
         // To the final ratio already: at a scaled stiffness the steps are longer, and the
         // stiffness ramp then starts from a pack at rest.
         self.steps.release += self.solve(self.spec.ratio, self.spec.stage_steps, false, "rest after lifting the platen")?;

@@ -114,7 +114,8 @@ fn sample_is_deterministic_for_any_thread_count() {
     assert_ne!(one.grains, other.grains);
 }
 
-/// Refusals name the problem: a curve not starting at 0 %, a budget too small to press.
+/// Refusals name the problem: a curve not starting at 0 %, a budget too small to press, a
+/// stage damping outside [0, 1).
 #[test]
 fn impossible_samples_are_refused() {
     let templates = templates(4);
@@ -125,4 +126,6 @@ fn impossible_samples_are_refused() {
     let curve = Envelope::as2758_7().mid_curve(0.019);
     let e = generate_sample(&templates, &curve, &SampleSpec { max_steps: 100, ..spec }).unwrap_err().to_string();
     assert!(e.contains("step budget"), "{e}");
+    let e = generate_sample(&templates, &curve, &SampleSpec { stage_damping: Some(1.0), ..spec }).unwrap_err().to_string();
+    assert!(e.contains("stage damping"), "{e}");
 }
