@@ -18,7 +18,7 @@ use crate::walls::Wall;
 
 /// Pairs per statistics chunk. Float sums are formed per chunk then chained in chunk order,
 /// so they do not depend on how rayon splits the work. NOTE: both paths must use it.
-const CHUNK: usize = 2048;
+pub(crate) const CHUNK: usize = 2048;
 
 /// Totals of one force evaluation.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -658,16 +658,39 @@ fn run_partition_body(rc: &RangeCtx, part: Partition) -> ForceStats {
 }
 
 /// First pair of partition 1: on a chunk boundary (so the statistics chunks do not depend
-/// on it), the one nearest half the pairs; up to two chunks, the first chunk (the rule of
-/// the first releases, kept so small scenes round as before).
-/// NOTE: a function of the pair count only, never of the thread count.
-fn partition_split(m: usize) -> usize {
+/// on it). Up to two chunks, the first chunk (the rule of the first releases, kept so small
+/// scenes round as before); above, the boundary that best halves the estimated work, a
+/// candidate test per pair plus `TOUCH_COST` tests per touching pair, with each chunk's
+/// touching pairs counted at the rebuild (`touch`). In a settling bed the first spheres
+/// (low down) touch more of their candidates, so halving the candidates left one task with
+/// 1.4 to 1.6 times the other's work for much of the settle bench.
+/// NOTE: a function of the pair list only, never of the thread count; it changes only at
+/// rebuilds.
+fn partition_split(m: usize, touch: &[u32]) -> usize {
     if m <= 2 * CHUNK {
-        ((m / PARTS).div_ceil(CHUNK) * CHUNK).min(m)
-    } else {
-        (m / PARTS + CHUNK / 2) / CHUNK * CHUNK
+        return ((m / PARTS).div_ceil(CHUNK) * CHUNK).min(m);
     }
+    let chunks = m.div_ceil(CHUNK);
+    if touch.len() != chunks {
+        return (m / PARTS + CHUNK / 2) / CHUNK * CHUNK;
+    }
+    let work = |c: usize| ((CHUNK.min(m - c * CHUNK)) as u64) + TOUCH_COST * touch[c] as u64;
+    let total: u64 = (0..chunks).map(work).sum();
+    // Smallest |2 W(b) - W| over the inner boundaries b (first one on ties).
+    let (mut best, mut best_err, mut acc) = (1, u64::MAX, 0u64);
+    for b in 1..chunks {
+        acc += work(b - 1);
+        let err = (2 * acc).abs_diff(total);
+        if err < best_err {
+            (best, best_err) = (b, err);
+        }
+    }
+    best * CHUNK
 }
+
+/// Cost of a touching pair in candidate tests (gather, lane kernel and scatter against the
+/// touching test alone; from the settle bench's profile, about 4).
+const TOUCH_COST: u64 = 4;
 
 fn pair_stage(
     pairs: &mut PairStore,
@@ -678,7 +701,7 @@ fn pair_stage(
 ) {
     let n = scratch.hot.len();
     let m = pairs.len();
-    let split = partition_split(m);
+    let split = partition_split(m, &pairs.chunk_touch);
     let mut shear = std::mem::take(&mut pairs.shear);
     {
         let ForceScratch {
@@ -823,4 +846,28 @@ fn wall_stage(
     stats.chain(&part);
     wc.shear = shear;
     wc.res = res;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{CHUNK, TOUCH_COST, partition_split};
+
+    #[test]
+    fn partition_split_halves_the_estimated_work() {
+        // Small lists keep the first releases' rule.
+        assert_eq!(partition_split(3000, &[10, 10]), CHUNK);
+        // Eight full chunks, no touching pair: the middle boundary.
+        assert_eq!(partition_split(8 * CHUNK, &[0; 8]), 4 * CHUNK);
+        // Every pair of the first two chunks touches: their work is (1 + TOUCH_COST) CHUNK
+        // each, so 2 + 6 chunks of work 5 + 5 + 6 = 16 units; half (8) falls inside chunk
+        // 1, and the boundaries 1 (5 against 11) and 2 (10 against 6) are 6 and 4 from an
+        // even split: boundary 2.
+        let c = CHUNK as u32;
+        let mut touch = [0; 8];
+        touch[..2].fill(c);
+        assert_eq!(TOUCH_COST, 4);
+        assert_eq!(partition_split(8 * CHUNK, &touch), 2 * CHUNK);
+        // A stale count (other length) falls back to halving the pairs.
+        assert_eq!(partition_split(8 * CHUNK, &[0; 3]), 4 * CHUNK);
+    }
 }

@@ -27,6 +27,9 @@ pub(crate) struct PairStore {
     scratch_i: Vec<u32>,
     scratch_j: Vec<u32>,
     scratch_shear: Vec<Vec3>,
+    /// Touching pairs at the last rebuild per chunk of `forces::CHUNK` pairs (to balance the
+    /// pair partitions).
+    pub chunk_touch: Vec<u32>,
     /// Per-block candidate lists of the parallel search.
     blocks: Vec<SearchBlock>,
 }
@@ -151,11 +154,16 @@ impl PairStore {
         self.cidx.clear();
         self.table.clear();
         self.table_limit.clear();
+        self.chunk_touch.clear();
+        self.chunk_touch.resize(m.div_ceil(crate::forces::CHUNK), 0);
         // Key of the last entry: the two spheres' (radius, mass, material) bits.
         let mut last: Option<[u64; 6]> = None;
         for k in 0..m {
             let (a, b) = (self.i[k] as usize, self.j[k] as usize);
             let (ra, rb) = (s.radius[a], s.radius[b]);
+            let d = s.pos[a] - s.pos[b];
+            self.chunk_touch[k / crate::forces::CHUNK] +=
+                (d.dot(&d) < (ra + rb) * (ra + rb)) as u32;
             let (ma, mb) = (s.mass[a], s.mass[b]);
             let key = [
                 ra.to_bits(),
