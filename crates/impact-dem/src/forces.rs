@@ -210,7 +210,37 @@ pub(crate) fn compute_forces(
     if !std::mem::take(&mut scratch.hot_fresh) {
         refresh_hot(s, &mut scratch.hot);
     }
-    pair_stage(pairs, dt, want, scratch, &mut stats);
+    // The wall contacts are computed within the pair stage's two tasks (one fork-join
+    // less a step); their loads are added after the sums below, as before.
+    let mut wshear = std::mem::take(&mut wc.shear);
+    let mut wres = std::mem::take(&mut wc.res);
+    {
+        let SphereSet {
+            pos,
+            vel,
+            omega,
+            radius,
+            ..
+        } = &*s;
+        let ctx = ForceCtx {
+            pos,
+            vel,
+            omega,
+            radius,
+            walls,
+            dt,
+        };
+        let job = WallJob {
+            ctx: &ctx,
+            wc,
+            want,
+            res: &mut wres,
+            shear: &mut wshear,
+        };
+        pair_stage(pairs, (dt, want), scratch, &mut stats, job);
+    }
+    wc.shear = wshear;
+    wc.res = wres;
     // NOTE: fixed summation order for every sphere: gravity, partition 0, partition 1, walls.
     let ForceScratch { loads, lo1, .. } = scratch;
     let lo1 = *lo1;
@@ -248,7 +278,7 @@ pub(crate) fn compute_forces(
                 }
             }
         });
-    wall_stage(s, wc, walls, dt, want, &mut stats);
+    wall_loads(s, wc, walls, &mut stats);
     stats
 }
 
@@ -694,10 +724,10 @@ const TOUCH_COST: u64 = 4;
 
 fn pair_stage(
     pairs: &mut PairStore,
-    dt: f64,
-    want: Want,
+    (dt, want): (f64, Want),
     scratch: &mut ForceScratch,
     stats: &mut ForceStats,
+    walls: WallJob,
 ) {
     let n = scratch.hot.len();
     let m = pairs.len();
@@ -740,7 +770,28 @@ fn pair_stage(
             load: &mut l1[0],
             cs: &mut c1[0],
         };
-        let (a, b) = rayon::join(|| run_partition(&rc, p0), || run_partition(&rc, p1));
+        // Each task also computes half of the wall contacts (each contact alone: exact).
+        let WallJob { res, shear: wsh, .. } = walls;
+        let wsplit = res.len() / 2;
+        let (r0, r1) = res.split_at_mut(wsplit);
+        let (w0, w1) = wsh.split_at_mut(wsplit);
+        let job = WallJob {
+            res: &mut [],
+            shear: &mut [],
+            ..walls
+        };
+        let (a, b) = rayon::join(
+            || {
+                let st = run_partition(&rc, p0);
+                wall_range(&job, 0, r0, w0);
+                st
+            },
+            || {
+                let st = run_partition(&rc, p1);
+                wall_range(&job, wsplit, r1, w1);
+                st
+            },
+        );
         stats.chain(&a);
         stats.chain(&b);
     }
@@ -759,41 +810,22 @@ pub(crate) struct ForceScratch {
     lo1: usize,
 }
 
-/// Sphere-wall contacts, computed in parallel, then added to the spheres and walls in list
-/// order.
-fn wall_stage(
-    s: &mut SphereSet,
-    wc: &mut WallContacts,
-    walls: &mut [Wall],
-    dt: f64,
+/// The wall contacts' share of the pair stage's tasks.
+struct WallJob<'a> {
+    ctx: &'a ForceCtx<'a>,
+    wc: &'a WallContacts,
     want: Want,
-    stats: &mut ForceStats,
-) {
-    let m = wc.len();
-    if m == 0 {
-        return;
-    }
-    let mut shear = std::mem::take(&mut wc.shear);
-    let mut res = std::mem::take(&mut wc.res);
-    {
-        let SphereSet {
-            pos,
-            vel,
-            omega,
-            radius,
-            ..
-        } = &*s;
-        let ctx = ForceCtx {
-            pos,
-            vel,
-            omega,
-            radius,
-            walls,
-            dt,
-        };
-        let wc_ro: &WallContacts = wc;
-        let body = |k: usize, r: &mut WallResult, sh: &mut Vec3| match eval_wall(&ctx, wc_ro, k, sh)
-        {
+    /// Per-contact results (taken out of `wc` meanwhile).
+    res: &'a mut [WallResult],
+    /// Shear history (taken out of `wc` meanwhile).
+    shear: &'a mut [Vec3],
+}
+
+/// Contacts `base .. base + res.len()` of the wall list, each alone (any split is exact).
+fn wall_range(job: &WallJob, base: usize, res: &mut [WallResult], shear: &mut [Vec3]) {
+    let (ctx, wc, want) = (job.ctx, job.wc, job.want);
+    for (k, (r, sh)) in res.iter_mut().zip(shear.iter_mut()).enumerate() {
+        match eval_wall(ctx, wc, base + k, sh) {
             Some(e) => {
                 *r = WallResult {
                     f: e.out.f,
@@ -808,21 +840,18 @@ fn wall_stage(
                 };
             }
             None => r.touching = false,
-        };
-        // One block per thread (each contact is computed alone: any blocking is exact).
-        let block = m.div_ceil(rayon::current_num_threads()).max(256);
-        res.par_chunks_mut(block)
-            .zip(shear.par_chunks_mut(block))
-            .enumerate()
-            .for_each(|(c, (rs, shs))| {
-                for (k, (r, sh)) in rs.iter_mut().zip(shs.iter_mut()).enumerate() {
-                    body(c * block + k, r, sh);
-                }
-            });
+        }
     }
-    // Wall contacts are few: serial accumulation in list order on both paths.
+}
+
+/// Adds the wall contacts' loads to the spheres and walls in list order, serially (they are
+/// few), and their statistics.
+fn wall_loads(s: &mut SphereSet, wc: &WallContacts, walls: &mut [Wall], stats: &mut ForceStats) {
+    if wc.len() == 0 {
+        return;
+    }
     let mut part = ForceStats::default();
-    for (k, r) in res.iter().enumerate() {
+    for (k, r) in wc.res.iter().enumerate() {
         if !r.touching {
             continue;
         }
@@ -844,8 +873,6 @@ fn wall_stage(
         }
     }
     stats.chain(&part);
-    wc.shear = shear;
-    wc.res = res;
 }
 
 #[cfg(test)]
