@@ -18,7 +18,7 @@ use crate::walls::Wall;
 
 /// Pairs per statistics chunk. Float sums are formed per chunk then chained in chunk order,
 /// so they do not depend on how rayon splits the work. NOTE: both paths must use it.
-const CHUNK: usize = 2048;
+pub(crate) const CHUNK: usize = 2048;
 
 /// Totals of one force evaluation.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -210,7 +210,37 @@ pub(crate) fn compute_forces(
     if !std::mem::take(&mut scratch.hot_fresh) {
         refresh_hot(s, &mut scratch.hot);
     }
-    pair_stage(pairs, dt, want, scratch, &mut stats);
+    // The wall contacts are computed within the pair stage's two tasks (one fork-join
+    // less a step); their loads are added after the sums below, as before.
+    let mut wshear = std::mem::take(&mut wc.shear);
+    let mut wres = std::mem::take(&mut wc.res);
+    {
+        let SphereSet {
+            pos,
+            vel,
+            omega,
+            radius,
+            ..
+        } = &*s;
+        let ctx = ForceCtx {
+            pos,
+            vel,
+            omega,
+            radius,
+            walls,
+            dt,
+        };
+        let job = WallJob {
+            ctx: &ctx,
+            wc,
+            want,
+            res: &mut wres,
+            shear: &mut wshear,
+        };
+        pair_stage(pairs, (dt, want), scratch, &mut stats, job);
+    }
+    wc.shear = wshear;
+    wc.res = wres;
     // NOTE: fixed summation order for every sphere: gravity, partition 0, partition 1, walls.
     let ForceScratch { loads, lo1, .. } = scratch;
     let lo1 = *lo1;
@@ -248,7 +278,7 @@ pub(crate) fn compute_forces(
                 }
             }
         });
-    wall_stage(s, wc, walls, dt, want, &mut stats);
+    wall_loads(s, wc, walls, &mut stats);
     stats
 }
 
@@ -658,27 +688,50 @@ fn run_partition_body(rc: &RangeCtx, part: Partition) -> ForceStats {
 }
 
 /// First pair of partition 1: on a chunk boundary (so the statistics chunks do not depend
-/// on it), the one nearest half the pairs; up to two chunks, the first chunk (the rule of
-/// the first releases, kept so small scenes round as before).
-/// NOTE: a function of the pair count only, never of the thread count.
-fn partition_split(m: usize) -> usize {
+/// on it). Up to two chunks, the first chunk (the rule of the first releases, kept so small
+/// scenes round as before); above, the boundary that best halves the estimated work, a
+/// candidate test per pair plus `TOUCH_COST` tests per touching pair, with each chunk's
+/// touching pairs counted at the rebuild (`touch`). In a settling bed the first spheres
+/// (low down) touch more of their candidates, so halving the candidates left one task with
+/// 1.4 to 1.6 times the other's work for much of the settle bench.
+/// NOTE: a function of the pair list only, never of the thread count; it changes only at
+/// rebuilds.
+fn partition_split(m: usize, touch: &[u32]) -> usize {
     if m <= 2 * CHUNK {
-        ((m / PARTS).div_ceil(CHUNK) * CHUNK).min(m)
-    } else {
-        (m / PARTS + CHUNK / 2) / CHUNK * CHUNK
+        return ((m / PARTS).div_ceil(CHUNK) * CHUNK).min(m);
     }
+    let chunks = m.div_ceil(CHUNK);
+    if touch.len() != chunks {
+        return (m / PARTS + CHUNK / 2) / CHUNK * CHUNK;
+    }
+    let work = |c: usize| ((CHUNK.min(m - c * CHUNK)) as u64) + TOUCH_COST * touch[c] as u64;
+    let total: u64 = (0..chunks).map(work).sum();
+    // Smallest |2 W(b) - W| over the inner boundaries b (first one on ties).
+    let (mut best, mut best_err, mut acc) = (1, u64::MAX, 0u64);
+    for b in 1..chunks {
+        acc += work(b - 1);
+        let err = (2 * acc).abs_diff(total);
+        if err < best_err {
+            (best, best_err) = (b, err);
+        }
+    }
+    best * CHUNK
 }
+
+/// Cost of a touching pair in candidate tests (gather, lane kernel and scatter against the
+/// touching test alone; from the settle bench's profile, about 4).
+const TOUCH_COST: u64 = 4;
 
 fn pair_stage(
     pairs: &mut PairStore,
-    dt: f64,
-    want: Want,
+    (dt, want): (f64, Want),
     scratch: &mut ForceScratch,
     stats: &mut ForceStats,
+    walls: WallJob,
 ) {
     let n = scratch.hot.len();
     let m = pairs.len();
-    let split = partition_split(m);
+    let split = partition_split(m, &pairs.chunk_touch);
     let mut shear = std::mem::take(&mut pairs.shear);
     {
         let ForceScratch {
@@ -717,7 +770,28 @@ fn pair_stage(
             load: &mut l1[0],
             cs: &mut c1[0],
         };
-        let (a, b) = rayon::join(|| run_partition(&rc, p0), || run_partition(&rc, p1));
+        // Each task also computes half of the wall contacts (each contact alone: exact).
+        let WallJob { res, shear: wsh, .. } = walls;
+        let wsplit = res.len() / 2;
+        let (r0, r1) = res.split_at_mut(wsplit);
+        let (w0, w1) = wsh.split_at_mut(wsplit);
+        let job = WallJob {
+            res: &mut [],
+            shear: &mut [],
+            ..walls
+        };
+        let (a, b) = rayon::join(
+            || {
+                let st = run_partition(&rc, p0);
+                wall_range(&job, 0, r0, w0);
+                st
+            },
+            || {
+                let st = run_partition(&rc, p1);
+                wall_range(&job, wsplit, r1, w1);
+                st
+            },
+        );
         stats.chain(&a);
         stats.chain(&b);
     }
@@ -736,41 +810,22 @@ pub(crate) struct ForceScratch {
     lo1: usize,
 }
 
-/// Sphere-wall contacts, computed in parallel, then added to the spheres and walls in list
-/// order.
-fn wall_stage(
-    s: &mut SphereSet,
-    wc: &mut WallContacts,
-    walls: &mut [Wall],
-    dt: f64,
+/// The wall contacts' share of the pair stage's tasks.
+struct WallJob<'a> {
+    ctx: &'a ForceCtx<'a>,
+    wc: &'a WallContacts,
     want: Want,
-    stats: &mut ForceStats,
-) {
-    let m = wc.len();
-    if m == 0 {
-        return;
-    }
-    let mut shear = std::mem::take(&mut wc.shear);
-    let mut res = std::mem::take(&mut wc.res);
-    {
-        let SphereSet {
-            pos,
-            vel,
-            omega,
-            radius,
-            ..
-        } = &*s;
-        let ctx = ForceCtx {
-            pos,
-            vel,
-            omega,
-            radius,
-            walls,
-            dt,
-        };
-        let wc_ro: &WallContacts = wc;
-        let body = |k: usize, r: &mut WallResult, sh: &mut Vec3| match eval_wall(&ctx, wc_ro, k, sh)
-        {
+    /// Per-contact results (taken out of `wc` meanwhile).
+    res: &'a mut [WallResult],
+    /// Shear history (taken out of `wc` meanwhile).
+    shear: &'a mut [Vec3],
+}
+
+/// Contacts `base .. base + res.len()` of the wall list, each alone (any split is exact).
+fn wall_range(job: &WallJob, base: usize, res: &mut [WallResult], shear: &mut [Vec3]) {
+    let (ctx, wc, want) = (job.ctx, job.wc, job.want);
+    for (k, (r, sh)) in res.iter_mut().zip(shear.iter_mut()).enumerate() {
+        match eval_wall(ctx, wc, base + k, sh) {
             Some(e) => {
                 *r = WallResult {
                     f: e.out.f,
@@ -785,21 +840,18 @@ fn wall_stage(
                 };
             }
             None => r.touching = false,
-        };
-        // One block per thread (each contact is computed alone: any blocking is exact).
-        let block = m.div_ceil(rayon::current_num_threads()).max(256);
-        res.par_chunks_mut(block)
-            .zip(shear.par_chunks_mut(block))
-            .enumerate()
-            .for_each(|(c, (rs, shs))| {
-                for (k, (r, sh)) in rs.iter_mut().zip(shs.iter_mut()).enumerate() {
-                    body(c * block + k, r, sh);
-                }
-            });
+        }
     }
-    // Wall contacts are few: serial accumulation in list order on both paths.
+}
+
+/// Adds the wall contacts' loads to the spheres and walls in list order, serially (they are
+/// few), and their statistics.
+fn wall_loads(s: &mut SphereSet, wc: &WallContacts, walls: &mut [Wall], stats: &mut ForceStats) {
+    if wc.len() == 0 {
+        return;
+    }
     let mut part = ForceStats::default();
-    for (k, r) in res.iter().enumerate() {
+    for (k, r) in wc.res.iter().enumerate() {
         if !r.touching {
             continue;
         }
@@ -821,6 +873,28 @@ fn wall_stage(
         }
     }
     stats.chain(&part);
-    wc.shear = shear;
-    wc.res = res;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{CHUNK, TOUCH_COST, partition_split};
+
+    #[test]
+    fn partition_split_halves_the_estimated_work() {
+        // Small lists keep the first releases' rule.
+        assert_eq!(partition_split(3000, &[10, 10]), CHUNK);
+        // Eight full chunks, no touching pair: the middle boundary.
+        assert_eq!(partition_split(8 * CHUNK, &[0; 8]), 4 * CHUNK);
+        // Every pair of the first two chunks touches: their work is (1 + TOUCH_COST) CHUNK
+        // each, so 2 + 6 chunks of work 5 + 5 + 6 = 16 units; half (8) falls inside chunk
+        // 1, and the boundaries 1 (5 against 11) and 2 (10 against 6) are 6 and 4 from an
+        // even split: boundary 2.
+        let c = CHUNK as u32;
+        let mut touch = [0; 8];
+        touch[..2].fill(c);
+        assert_eq!(TOUCH_COST, 4);
+        assert_eq!(partition_split(8 * CHUNK, &touch), 2 * CHUNK);
+        // A stale count (other length) falls back to halving the pairs.
+        assert_eq!(partition_split(8 * CHUNK, &[0; 3]), 4 * CHUNK);
+    }
 }
