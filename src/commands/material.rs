@@ -23,6 +23,12 @@ pub(super) fn register(r: &mut Registry<Session>) {
             ArgSpec::key("restitution", ArgKind::Number(Dim::NONE), "coefficient of restitution (Hertz-Mindlin)").default("1"),
             ArgSpec::key("dashpot_normal", ArgKind::Number(Dim::NONE), "linear normal dashpot, fraction of critical").default("0"),
             ArgSpec::key("dashpot_shear", ArgKind::Number(Dim::NONE), "linear shear dashpot, fraction of critical").default("0"),
+            ArgSpec::key(
+                "rolling_friction",
+                ArgKind::Number(Dim::NONE),
+                "rolling resistance coefficient mu_r (PFC's rr_fric; linear law): a bending moment of stiffness ks R^2 up to mu_r R Fn",
+            )
+            .default("0"),
         ],
         run: material,
     });
@@ -57,6 +63,7 @@ fn material(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
         restitution: a.f64("restitution"),
         normal_damping_ratio: a.f64("dashpot_normal"),
         shear_damping_ratio: a.f64("dashpot_shear"),
+        rolling_friction: a.f64("rolling_friction"),
     };
     let id = it.host.world.add_material(m).map_err(engine_error)?;
     it.host.materials.insert(name, id);

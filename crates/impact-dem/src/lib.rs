@@ -9,6 +9,7 @@
 //! | move walls | `walls` | wall velocity -> wall geometry |
 //! | Verlet rebuild when a sphere moved > skin/2 | `neighbor`, `pairs` | pos -> pair/wall lists (history carried) |
 //! | contact forces, pair order, fixed-order sums | `forces`, `contact` | pos, vel, history -> force, torque, wall loads |
+//! | (rolling resistance) bending moments, pair order | `rolling` | pos, spin, moments -> torque, wall loads |
 //! | mesh-wall contacts (history by nearest point) | `mesh_walls` | pos, vel -> force, wall loads |
 //! | (deformable walls) contact forces shared to vertices | `mesh_walls`, `deformable` | contacts -> vertex forces |
 //! | body loads (gravity once on the body mass) | `world`, `bodies` | member + mesh loads -> body |
@@ -44,6 +45,7 @@ mod mesh_walls;
 mod neighbor;
 mod pairs;
 pub mod rigid;
+mod rolling;
 pub mod spheres;
 pub mod trimesh;
 pub mod walls;

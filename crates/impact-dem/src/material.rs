@@ -29,6 +29,10 @@ pub struct Material {
     pub normal_damping_ratio: f64,
     /// Linear model shear dashpot, fraction of critical damping [-].
     pub shear_damping_ratio: f64,
+    /// Rolling resistance coefficient mu_r [-] (PFC's `rr_fric`), 0 = none: at a linear
+    /// contact a bending moment of stiffness `ks R^2` resists relative rolling, up to
+    /// `mu_r R Fn` (`rolling` module).
+    pub rolling_friction: f64,
 }
 
 impl Default for Material {
@@ -44,6 +48,7 @@ impl Default for Material {
             restitution: 1.0,
             normal_damping_ratio: 0.0,
             shear_damping_ratio: 0.0,
+            rolling_friction: 0.0,
         }
     }
 }
@@ -89,6 +94,9 @@ impl Material {
         if !(self.normal_damping_ratio >= 0.0 && self.shear_damping_ratio >= 0.0) {
             return bad("damping ratio", "dashpot ratios must be >= 0".into());
         }
+        if !(self.rolling_friction >= 0.0 && self.rolling_friction.is_finite()) {
+            return bad("rolling friction", format!("{} must be >= 0", self.rolling_friction));
+        }
         Ok(())
     }
 }
@@ -119,6 +127,8 @@ pub enum PairLaw {
         beta_s: f64,
         /// Cut the total normal force (spring + dashpot) at zero (PFC dp_mode 1).
         no_tension_dashpot: bool,
+        /// Rolling resistance coefficient mu_r [-], 0 = none (`rolling` module).
+        rolling_friction: f64,
     },
     /// Hertz-Mindlin, LIGGGHTS `hertz tangential history`.
     Hertz {
@@ -155,6 +165,7 @@ impl PairLaw {
                 beta_n: 0.5 * (a.normal_damping_ratio + b.normal_damping_ratio),
                 beta_s: 0.5 * (a.shear_damping_ratio + b.shear_damping_ratio),
                 no_tension_dashpot: false,
+                rolling_friction: a.rolling_friction.min(b.rolling_friction),
             },
             ModelKind::HertzMindlin => {
                 let inv_e = (1.0 - a.poisson * a.poisson) / a.young
@@ -208,6 +219,10 @@ pub struct ContactConsts {
     pub mu: f64,
     /// Linear only: cut total normal force at zero.
     pub no_tension: bool,
+    /// Linear only: rolling stiffness ks R*^2 [N m/rad]; 0 without rolling resistance.
+    pub c_kr: f64,
+    /// Linear only: rolling lever mu_r R* [m], the moment limit over the normal force.
+    pub c_mr: f64,
 }
 
 impl ContactConsts {
@@ -221,6 +236,7 @@ impl ContactConsts {
                 beta_n,
                 beta_s,
                 no_tension_dashpot,
+                rolling_friction,
             } => Self {
                 kind: 0,
                 c_kn: kn,
@@ -229,6 +245,8 @@ impl ContactConsts {
                 c_gt: 2.0 * beta_s * (mstar * ks).sqrt(),
                 mu: friction,
                 no_tension: no_tension_dashpot,
+                c_kr: if rolling_friction > 0.0 { ks * rstar * rstar } else { 0.0 },
+                c_mr: rolling_friction * rstar,
             },
             PairLaw::Hertz {
                 e_star,
@@ -245,6 +263,8 @@ impl ContactConsts {
                     c_gt: damp * (8.0 * g_star * sr * mstar).sqrt(),
                     mu: friction,
                     no_tension: false,
+                    c_kr: 0.0,
+                    c_mr: 0.0,
                 }
             }
         }

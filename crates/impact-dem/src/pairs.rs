@@ -24,9 +24,12 @@ pub(crate) struct PairStore {
     pub table_limit: Vec<f64>,
     /// Shear history: displacement [m] (Hertz) or force [N] (linear); zero when apart.
     pub shear: Vec<Vec3>,
+    /// Rolling moment on i [N m] (`rolling` module); empty when no law has rolling resistance.
+    pub rolling: Vec<Vec3>,
     scratch_i: Vec<u32>,
     scratch_j: Vec<u32>,
     scratch_shear: Vec<Vec3>,
+    scratch_rolling: Vec<Vec3>,
     /// Touching pairs at the last rebuild per chunk of `forces::CHUNK` pairs (to balance the
     /// pair partitions).
     pub chunk_touch: Vec<u32>,
@@ -134,6 +137,8 @@ impl PairStore {
         }
         // Merge the history: both lists are sorted by (i, j).
         self.scratch_shear.clear();
+        self.scratch_rolling.clear();
+        let rolling = !self.rolling.is_empty();
         let mut o = 0;
         let old = self.i.len();
         for k in 0..self.scratch_i.len() {
@@ -141,15 +146,16 @@ impl PairStore {
             while o < old && (self.i[o], self.j[o]) < key {
                 o += 1;
             }
-            if o < old && (self.i[o], self.j[o]) == key {
-                self.scratch_shear.push(self.shear[o]);
-            } else {
-                self.scratch_shear.push(Vec3::zeros());
+            let kept = o < old && (self.i[o], self.j[o]) == key;
+            self.scratch_shear.push(if kept { self.shear[o] } else { Vec3::zeros() });
+            if rolling {
+                self.scratch_rolling.push(if kept { self.rolling[o] } else { Vec3::zeros() });
             }
         }
         std::mem::swap(&mut self.i, &mut self.scratch_i);
         std::mem::swap(&mut self.j, &mut self.scratch_j);
         std::mem::swap(&mut self.shear, &mut self.scratch_shear);
+        std::mem::swap(&mut self.rolling, &mut self.scratch_rolling);
         let m = self.i.len();
         self.cidx.clear();
         self.table.clear();
@@ -213,6 +219,8 @@ pub(crate) struct WallContacts {
     pub consts: Vec<ContactConsts>,
     pub limit: Vec<f64>,
     pub shear: Vec<Vec3>,
+    /// Rolling moment on the sphere [N m] (`rolling` module); empty when unused.
+    pub rolling: Vec<Vec3>,
     pub res: Vec<WallResult>,
     /// Per-sphere range into the list (len spheres + 1).
     pub start: Vec<u32>,
@@ -220,6 +228,7 @@ pub(crate) struct WallContacts {
     scratch_wall: Vec<u16>,
     scratch_feature: Vec<u32>,
     scratch_shear: Vec<Vec3>,
+    scratch_rolling: Vec<Vec3>,
 }
 
 impl WallContacts {
@@ -249,6 +258,8 @@ impl WallContacts {
             self.start.push(self.scratch_sphere.len() as u32);
         }
         self.scratch_shear.clear();
+        self.scratch_rolling.clear();
+        let rolling = !self.rolling.is_empty();
         let old = self.sphere.len();
         let mut o = 0;
         for k in 0..self.scratch_sphere.len() {
@@ -260,16 +271,17 @@ impl WallContacts {
             while o < old && (self.sphere[o], self.wall[o], self.feature[o]) < key {
                 o += 1;
             }
-            if o < old && (self.sphere[o], self.wall[o], self.feature[o]) == key {
-                self.scratch_shear.push(self.shear[o]);
-            } else {
-                self.scratch_shear.push(Vec3::zeros());
+            let kept = o < old && (self.sphere[o], self.wall[o], self.feature[o]) == key;
+            self.scratch_shear.push(if kept { self.shear[o] } else { Vec3::zeros() });
+            if rolling {
+                self.scratch_rolling.push(if kept { self.rolling[o] } else { Vec3::zeros() });
             }
         }
         std::mem::swap(&mut self.sphere, &mut self.scratch_sphere);
         std::mem::swap(&mut self.wall, &mut self.scratch_wall);
         std::mem::swap(&mut self.feature, &mut self.scratch_feature);
         std::mem::swap(&mut self.shear, &mut self.scratch_shear);
+        std::mem::swap(&mut self.rolling, &mut self.scratch_rolling);
         self.consts.clear();
         self.limit.clear();
         for k in 0..self.sphere.len() {

@@ -128,6 +128,8 @@ pub struct World {
     auto_safety: Option<f64>,
     /// Parallel bonds and the linear part of every bonded pair (`bonds` module).
     bonded: bonds::BondedContacts,
+    /// Some contact of the lists has rolling resistance (set at each rebuild).
+    rolling_on: bool,
 }
 
 impl World {
@@ -713,6 +715,12 @@ impl World {
         };
         self.pairs.rebuild(&ctx, &self.grid);
         self.wall_contacts.rebuild(&ctx, &self.walls);
+        self.rolling_on = crate::rolling::any_rolling(&self.pairs, &self.wall_contacts);
+        if !self.rolling_on {
+            // No stale moments if rolling resistance is switched on again later.
+            self.pairs.rolling.clear();
+            self.wall_contacts.rolling.clear();
+        }
         self.spheres.pos_at_rebuild.clone_from(&self.spheres.pos);
         for w in &mut self.walls {
             w.moved = 0.0;
@@ -759,6 +767,10 @@ impl World {
             },
             &mut self.scratch_parts,
         );
+        if self.rolling_on {
+            let (s, p, w, walls) = (&mut self.spheres, &mut self.pairs, &mut self.wall_contacts, &mut self.walls);
+            crate::rolling::rolling_stage(s, p, w, walls, dt, &mut self.stats);
+        }
         self.mesh_wall_stage(dt)?;
         self.accumulate_body_loads();
         if let Some(p) = self.stats.bad_pair {

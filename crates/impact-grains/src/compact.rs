@@ -573,9 +573,15 @@ impl<'a> Compaction<'a> {
     /// step follows.
     fn set_compaction_law(&mut self, friction: f64, scale: f64, damped: bool) -> Result<(), GrainError> {
         let law = match self.law {
-            PairLaw::Linear { kn, ks, beta_n, beta_s, no_tension_dashpot, .. } => {
-                PairLaw::Linear { kn: kn * scale, ks: ks * scale, friction, beta_n, beta_s, no_tension_dashpot }
-            }
+            PairLaw::Linear { kn, ks, beta_n, beta_s, no_tension_dashpot, rolling_friction, .. } => PairLaw::Linear {
+                kn: kn * scale,
+                ks: ks * scale,
+                friction,
+                beta_n,
+                beta_s,
+                no_tension_dashpot,
+                rolling_friction,
+            },
             PairLaw::Hertz { e_star, g_star, damp, .. } => {
                 PairLaw::Hertz { e_star: e_star * scale, g_star: g_star * scale, damp, friction }
             }
@@ -802,10 +808,11 @@ impl<'a> Compaction<'a> {
 /// which damps both directions.
 pub fn with_rest_damping(law: PairLaw, beta: f64) -> PairLaw {
     match law {
-        PairLaw::Linear { kn, ks, friction, beta_n, beta_s, no_tension_dashpot } => PairLaw::Linear {
+        PairLaw::Linear { kn, ks, friction, beta_n, beta_s, no_tension_dashpot, rolling_friction } => PairLaw::Linear {
             kn,
             ks,
             friction,
+            rolling_friction,
             beta_n: beta_n.max(beta),
             beta_s: beta_s.max(beta),
             no_tension_dashpot: no_tension_dashpot || beta > beta_n,

@@ -49,6 +49,28 @@ impl BodySprings {
         }
         self.contacts += 1;
     }
+
+    /// Adds a rolling spring `kr` [N m/rad] on the two bending axes across `n` (rotation only).
+    fn add_rolling(&mut self, n: Vec3, kr: f64) {
+        let (t1, t2) = tangents(&n);
+        for t in [t1, t2] {
+            let g = Vector6::new(0.0, 0.0, 0.0, t.x, t.y, t.z);
+            self.k.ger(kr, &g, &g, 1.0);
+        }
+    }
+}
+
+/// The springs of one contact on one of its spheres.
+#[derive(Clone, Copy)]
+struct Springs {
+    /// Normal tangent stiffness [N/m].
+    kn: f64,
+    /// Shear stiffness [N/m].
+    kt: f64,
+    /// Rolling stiffness [N m/rad] (0 without rolling resistance).
+    kr: f64,
+    /// The contact uses the linear law.
+    linear: bool,
 }
 
 /// Two unit vectors completing `n` (unit) to an orthonormal frame.
@@ -102,13 +124,16 @@ impl World {
         let mut kr_sum = vec![0.0f64; n];
         let mut hertz_only = vec![true; n];
         // One contact of sphere x: on its body's springs, or on the sphere's own sums.
-        let mut add = |x: usize, point: Vec3, nrm: Vec3, k: f64, kt: f64, linear: bool, springs: &mut [BodySprings]| {
+        let mut add = |x: usize, point: Vec3, nrm: Vec3, sp: Springs, springs: &mut [BodySprings]| {
             if let Some(b) = body_of(x) {
-                springs[b].add(point - centre(b), nrm, k, kt);
+                springs[b].add(point - centre(b), nrm, sp.kn, sp.kt);
+                if sp.kr > 0.0 {
+                    springs[b].add_rolling(nrm, sp.kr);
+                }
             } else {
-                kn_sum[x] += k;
-                kr_sum[x] += kt * s.radius[x] * s.radius[x];
-                if linear {
+                kn_sum[x] += sp.kn;
+                kr_sum[x] += sp.kt * s.radius[x] * s.radius[x] + sp.kr;
+                if sp.linear {
                     hertz_only[x] = false;
                 }
             }
@@ -126,8 +151,9 @@ impl World {
             let kt = if c.kind == 1 { c.c_kt * dn.sqrt() } else { c.c_kt };
             let nrm = d / dist;
             let point = s.pos[b] + nrm * (s.radius[b] - 0.5 * dn);
-            add(a, point, nrm, k, kt, c.kind == 0, &mut springs);
-            add(b, point, nrm, k, kt, c.kind == 0, &mut springs);
+            let sp = Springs { kn: k, kt, kr: c.c_kr, linear: c.kind == 0 };
+            add(a, point, nrm, sp, &mut springs);
+            add(b, point, nrm, sp, &mut springs);
         }
         for k in 0..self.wall_contacts.len() {
             let x = self.wall_contacts.sphere[k] as usize;
@@ -137,7 +163,8 @@ impl World {
                     let c = &self.wall_contacts.consts[k];
                     let kt = if c.kind == 1 { c.c_kt * h.dn.sqrt() } else { c.c_kt };
                     let point = s.pos[x] - h.n * (s.radius[x] - 0.5 * h.dn);
-                    add(x, point, h.n, normal_stiffness(c, h.dn), kt, c.kind == 0, &mut springs);
+                    let sp = Springs { kn: normal_stiffness(c, h.dn), kt, kr: c.c_kr, linear: c.kind == 0 };
+                    add(x, point, h.n, sp, &mut springs);
                 }
             }
         }
@@ -146,7 +173,7 @@ impl World {
         for m in &self.mesh_walls {
             for (x, k, kt, point) in m.contact_stiffness() {
                 let nrm = (s.pos[x] - point).try_normalize(0.0).unwrap_or_else(Vec3::z);
-                add(x, point, nrm, k, kt, true, &mut springs);
+                add(x, point, nrm, Springs { kn: k, kt, kr: 0.0, linear: true }, &mut springs);
                 if m.body != NO_BODY && self.rigid[m.body as usize].is_some() {
                     let b = m.body as usize;
                     springs[b].add(point - centre(b), nrm, k, kt);
