@@ -29,6 +29,12 @@ pub(super) fn register(r: &mut Registry<Session>) {
                 "rolling resistance coefficient mu_r (PFC's rr_fric; linear law): a bending moment of stiffness ks R^2 up to mu_r R Fn",
             )
             .default("0"),
+            ArgSpec::key(
+                "rolling_damping",
+                ArgKind::Number(Dim::NONE),
+                "rolling dashpot below the cap, fraction of critical damping of the relative rotation (Ai et al. 2011)",
+            )
+            .default("0"),
         ],
         run: material,
     });
@@ -64,6 +70,7 @@ fn material(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
         normal_damping_ratio: a.f64("dashpot_normal"),
         shear_damping_ratio: a.f64("dashpot_shear"),
         rolling_friction: a.f64("rolling_friction"),
+        rolling_damping: a.f64("rolling_damping"),
     };
     let id = it.host.world.add_material(m).map_err(engine_error)?;
     it.host.materials.insert(name, id);

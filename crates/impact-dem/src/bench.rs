@@ -168,6 +168,7 @@ pub fn build_settle_world(atoms: &[DataAtom], opts: &BenchOptions) -> DemResult<
         normal_damping_ratio: 0.0,
         shear_damping_ratio: 0.0,
         rolling_friction: 0.0,
+        rolling_damping: 0.0,
     })?;
     let kind = match opts.model {
         BenchModel::Hertz => ModelKind::HertzMindlin,

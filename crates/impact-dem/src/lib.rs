@@ -57,7 +57,7 @@ pub type Vec3 = nalgebra::Vector3<f64>;
 pub use deformable::DEFORMABLE_SMOOTH_ANGLE;
 pub use energy::EnergyLedger;
 pub use error::{DemError, DemResult};
-pub use material::{Material, MaterialId, ModelKind, PairLaw};
+pub use material::{Material, MaterialId, ModelKind, PairLaw, RollingLaw};
 pub use spheres::BodyId;
 pub use walls::{Wall, WallId, WallShape};
 pub use bond::{BondParams, BreakMode, BreakRecord};

@@ -33,6 +33,10 @@ pub struct Material {
     /// contact a bending moment of stiffness `ks R^2` resists relative rolling, up to
     /// `mu_r R Fn` (`rolling` module).
     pub rolling_friction: f64,
+    /// Rolling dashpot, fraction of the critical damping `2 sqrt(k_r I_r)` of the relative
+    /// rotation about the contact point [-] (Ai et al. 2011's type C model; 0 = PFC's
+    /// rrlinear, none); it acts only while the rolling moment is below its cap.
+    pub rolling_damping: f64,
 }
 
 impl Default for Material {
@@ -49,6 +53,7 @@ impl Default for Material {
             normal_damping_ratio: 0.0,
             shear_damping_ratio: 0.0,
             rolling_friction: 0.0,
+            rolling_damping: 0.0,
         }
     }
 }
@@ -97,8 +102,20 @@ impl Material {
         if !(self.rolling_friction >= 0.0 && self.rolling_friction.is_finite()) {
             return bad("rolling friction", format!("{} must be >= 0", self.rolling_friction));
         }
+        if !(self.rolling_damping >= 0.0 && self.rolling_damping.is_finite()) {
+            return bad("rolling damping", format!("{} must be >= 0", self.rolling_damping));
+        }
         Ok(())
     }
+}
+
+/// Rolling resistance of a linear law: coefficient mu_r and dashpot ratio (`rolling` module).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RollingLaw {
+    /// Rolling resistance coefficient mu_r [-], 0 = none: moment cap mu_r R* Fn.
+    pub friction: f64,
+    /// Rolling dashpot, fraction of critical damping of the relative rotation [-].
+    pub damping: f64,
 }
 
 /// Which contact law a material pair uses.
@@ -127,8 +144,8 @@ pub enum PairLaw {
         beta_s: f64,
         /// Cut the total normal force (spring + dashpot) at zero (PFC dp_mode 1).
         no_tension_dashpot: bool,
-        /// Rolling resistance coefficient mu_r [-], 0 = none (`rolling` module).
-        rolling_friction: f64,
+        /// Rolling resistance (`rolling` module).
+        rolling: RollingLaw,
     },
     /// Hertz-Mindlin, LIGGGHTS `hertz tangential history`.
     Hertz {
@@ -165,7 +182,10 @@ impl PairLaw {
                 beta_n: 0.5 * (a.normal_damping_ratio + b.normal_damping_ratio),
                 beta_s: 0.5 * (a.shear_damping_ratio + b.shear_damping_ratio),
                 no_tension_dashpot: false,
-                rolling_friction: a.rolling_friction.min(b.rolling_friction),
+                rolling: RollingLaw {
+                    friction: a.rolling_friction.min(b.rolling_friction),
+                    damping: 0.5 * (a.rolling_damping + b.rolling_damping),
+                },
             },
             ModelKind::HertzMindlin => {
                 let inv_e = (1.0 - a.poisson * a.poisson) / a.young
@@ -223,6 +243,8 @@ pub struct ContactConsts {
     pub c_kr: f64,
     /// Linear only: rolling lever mu_r R* [m], the moment limit over the normal force.
     pub c_mr: f64,
+    /// Linear only: rolling dashpot [N m s/rad], set by `with_rolling_inertia`; 0 = none.
+    pub c_gr: f64,
 }
 
 impl ContactConsts {
@@ -236,7 +258,7 @@ impl ContactConsts {
                 beta_n,
                 beta_s,
                 no_tension_dashpot,
-                rolling_friction,
+                rolling,
             } => Self {
                 kind: 0,
                 c_kn: kn,
@@ -245,8 +267,9 @@ impl ContactConsts {
                 c_gt: 2.0 * beta_s * (mstar * ks).sqrt(),
                 mu: friction,
                 no_tension: no_tension_dashpot,
-                c_kr: if rolling_friction > 0.0 { ks * rstar * rstar } else { 0.0 },
-                c_mr: rolling_friction * rstar,
+                c_kr: if rolling.friction > 0.0 { ks * rstar * rstar } else { 0.0 },
+                c_mr: rolling.friction * rstar,
+                c_gr: 0.0,
             },
             PairLaw::Hertz {
                 e_star,
@@ -265,8 +288,21 @@ impl ContactConsts {
                     no_tension: false,
                     c_kr: 0.0,
                     c_mr: 0.0,
+                    c_gr: 0.0,
                 }
             }
         }
+    }
+
+    /// Sets the rolling dashpot `2 eta_r sqrt(k_r I_r)` for the relative rotation's inertia
+    /// `i_r` [kg m^2] about the contact point (Ai et al. 2011: `1 / I_r = sum 1 / (I + m r^2)`
+    /// over the two spheres; a wall counts as infinite).
+    pub fn with_rolling_inertia(mut self, law: &PairLaw, i_r: f64) -> Self {
+        if let PairLaw::Linear { rolling, .. } = law {
+            if self.c_kr > 0.0 && rolling.damping > 0.0 {
+                self.c_gr = 2.0 * rolling.damping * (self.c_kr * i_r).sqrt();
+            }
+        }
+        self
     }
 }

@@ -183,7 +183,9 @@ impl PairStore {
                 let rstar = ra * rb / (ra + rb);
                 let mstar = ma * mb / (ma + mb);
                 let law = ctx.law(s.material[a].0, s.material[b].0);
-                self.table.push(ContactConsts::new(law, rstar, mstar));
+                // About the contact point each sphere turns with I + m r^2 = 1.4 m r^2.
+                let i_r = 1.0 / (1.0 / (1.4 * ma * ra * ra) + 1.0 / (1.4 * mb * rb * rb));
+                self.table.push(ContactConsts::new(law, rstar, mstar).with_rolling_inertia(law, i_r));
                 self.table_limit.push(ctx.max_overlap_ratio * ra.min(rb));
                 last = Some(key);
             }
@@ -288,7 +290,7 @@ impl WallContacts {
             let a = self.sphere[k] as usize;
             let law = ctx.law(s.material[a].0, walls[self.wall[k] as usize].material.0);
             self.consts
-                .push(ContactConsts::new(law, s.radius[a], s.mass[a]));
+                .push(ContactConsts::new(law, s.radius[a], s.mass[a]).with_rolling_inertia(law, 1.4 * s.mass[a] * s.radius[a] * s.radius[a]));
             self.limit.push(ctx.max_overlap_ratio * s.radius[a]);
         }
         self.res.clear();

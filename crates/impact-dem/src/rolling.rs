@@ -1,6 +1,9 @@
 //! Rolling resistance (the bending part of PFC's `rrlinear` model): at every touching linear
 //! sphere-sphere and sphere-wall contact a moment resists the relative rolling of the two
-//! surfaces, an incremental spring of stiffness `k_r = ks R*^2` capped at `mu_r R* Fn`.
+//! surfaces, an incremental spring of stiffness `k_r = ks R*^2` capped at `mu_r R* Fn`, with an
+//! optional dashpot below the cap, never carrying the total past it (Ai, Chen, Rotter and Ooi 2011, "Assessment of rolling
+//! resistance models in discrete element simulations", Powder Technology 206: without it the
+//! spring alone keeps a pack at rest oscillating).
 //!
 //! Why a stage of its own: sphere clumps roll where angular grains would interlock, so a pack
 //! of a few spheres a grain creeps under gravity at the paper's stiffness (docs/grains.md);
@@ -18,11 +21,9 @@ use crate::walls::Wall;
 
 /// One contact's rolling moment update. `m` is the stored moment on body i [N m], `n` the unit
 /// normal from j to i, `w_rel` the relative spin w_i - w_j [rad/s], `fn_spring` the normal
-/// spring force [N], `dt` the step [s] (0: the stored moment, no increment). Returns the
-/// moment on i (j gets the opposite), the energy lost to rolling slip this step [J] and the
-/// strain energy held by the rolling spring [J].
+/// spring force [N], `dt` the step [s] (0: the stored moment, no increment).
 #[inline]
-pub(crate) fn rolling_moment(c: &ContactConsts, n: Vec3, w_rel: Vec3, fn_spring: f64, m: &mut Vec3, dt: f64) -> (Vec3, f64, f64) {
+pub(crate) fn rolling_moment(c: &ContactConsts, n: Vec3, w_rel: Vec3, fn_spring: f64, m: &mut Vec3, dt: f64) -> RollingOut {
     // Rotate the stored moment into the new tangent plane, keeping its magnitude (as the
     // shear force); only the bending part of the relative spin loads it (PFC: no twisting).
     let old2 = m.dot(m);
@@ -36,16 +37,47 @@ pub(crate) fn rolling_moment(c: &ContactConsts, n: Vec3, w_rel: Vec3, fn_spring:
     mt -= w_bend * (c.c_kr * dt);
     let lim = c.c_mr * fn_spring.max(0.0);
     let m2 = mt.dot(&mt);
-    let mut slip = 0.0;
+    let (mut slip, mut dash) = (0.0, 0.0);
+    let mut applied = mt;
     if m2 > lim * lim {
         let m_new = if m2 > 0.0 { mt * (lim / m2.sqrt()) } else { mt };
         // As eq. 14 for the shear spring: the mean moment times the slip part of the
         // rotation, (M_new - M_trial) / k_r.
         slip = -0.5 * (m_old + m_new).dot(&(m_new - mt)) / c.c_kr;
         mt = m_new;
+        applied = mt;
+    } else if c.c_gr > 0.0 {
+        // The dashpot only below the cap (Ai et al. 2011, type C with f = 0), and at most the
+        // room the spring leaves below it, so the contact never carries more than the cap
+        // (a fast spin would otherwise meet a dashpot moment far above it).
+        let room = lim - m2.sqrt();
+        let w2 = w_bend.dot(&w_bend);
+        let gain = if c.c_gr * c.c_gr * w2 > room * room { room / w2.sqrt() } else { c.c_gr };
+        applied = mt - w_bend * gain;
+        dash = gain * w2 * dt;
     }
     *m = mt;
-    (mt, slip, 0.5 * mt.dot(&mt) / c.c_kr)
+    RollingOut { moment: applied, slip, dash, strain: 0.5 * mt.dot(&mt) / c.c_kr }
+}
+
+/// One contact's rolling result.
+pub(crate) struct RollingOut {
+    /// Moment on body i (j gets the opposite) [N m].
+    pub moment: Vec3,
+    /// Energy lost to rolling slip this step [J].
+    pub slip: f64,
+    /// Energy lost in the rolling dashpot this step [J].
+    pub dash: f64,
+    /// Strain energy of the rolling spring [J].
+    pub strain: f64,
+}
+
+impl RollingOut {
+    fn add(&mut self, o: &RollingOut) {
+        self.slip += o.slip;
+        self.dash += o.dash;
+        self.strain += o.strain;
+    }
 }
 
 /// True when some contact constants of the lists carry rolling resistance.
@@ -56,7 +88,7 @@ pub(crate) fn any_rolling(pairs: &PairStore, wc: &WallContacts) -> bool {
 /// Adds the rolling moments of every touching pair and plane/cylinder wall contact to the
 /// spheres' torques (and the walls'), in list order; slip and strain go to `stats`.
 pub(crate) fn rolling_stage(s: &mut SphereSet, pairs: &mut PairStore, wc: &mut WallContacts, walls: &mut [Wall], dt: f64, stats: &mut ForceStats) {
-    let (mut slip, mut strain) = (0.0, 0.0);
+    let mut sum = RollingOut { moment: Vec3::zeros(), slip: 0.0, dash: 0.0, strain: 0.0 };
     pairs.rolling.resize(pairs.len(), Vec3::zeros());
     for p in 0..pairs.len() {
         let c = *pairs.consts(p);
@@ -73,11 +105,10 @@ pub(crate) fn rolling_stage(s: &mut SphereSet, pairs: &mut PairStore, wc: &mut W
             *m = Vec3::zeros(); // apart: the moment goes with the contact
             continue;
         }
-        let (mi, sl, st) = rolling_moment(&c, d / dist, s.omega[i] - s.omega[j], c.c_kn * dn, m, dt);
-        s.torque[i] += mi;
-        s.torque[j] -= mi;
-        slip += sl;
-        strain += st;
+        let o = rolling_moment(&c, d / dist, s.omega[i] - s.omega[j], c.c_kn * dn, m, dt);
+        s.torque[i] += o.moment;
+        s.torque[j] -= o.moment;
+        sum.add(&o);
     }
     wc.rolling.resize(wc.len(), Vec3::zeros());
     for k in 0..wc.len() {
@@ -95,12 +126,12 @@ pub(crate) fn rolling_stage(s: &mut SphereSet, pairs: &mut PairStore, wc: &mut W
             continue;
         };
         // Plane and cylinder walls translate only: the relative spin is the sphere's.
-        let (mi, sl, st) = rolling_moment(&c, h.n, s.omega[x], c.c_kn * h.dn, m, dt);
-        s.torque[x] += mi;
-        wall.torque -= mi;
-        slip += sl;
-        strain += st;
+        let o = rolling_moment(&c, h.n, s.omega[x], c.c_kn * h.dn, m, dt);
+        s.torque[x] += o.moment;
+        wall.torque -= o.moment;
+        sum.add(&o);
     }
-    stats.slip += slip;
-    stats.strain += strain;
+    stats.slip += sum.slip;
+    stats.dash += sum.dash;
+    stats.strain += sum.strain;
 }

@@ -38,6 +38,11 @@ fn pack_damped(kn: f64, rotation: bool, viscous: f64, alpha: f64) -> World {
         normal_damping_ratio: viscous,
         ..linear_material(2650.0, kn, kn, 0.5)
     };
+    pack_of(mat, rotation)
+}
+
+/// The eight clumps of [`pack`] of material `mat`.
+fn pack_of(mat: Material, rotation: bool) -> World {
     let (mut w, m) = world_one_material(mat, ModelKind::Linear);
     add_floor(&mut w, m);
     add_side_walls(&mut w, m, 0.1);
@@ -401,4 +406,33 @@ fn stiff_clump_pack_creeps_under_a_damping_brake_not_a_ratchet() {
     assert!(late.gravity > 1e-5 && late.removed > 0.5 * late.gravity, "{late:?}");
     assert!(late.flips < 0.02, "{late:?}");
     assert!(drift_share > 0.8, "drift share {drift_share}");
+}
+
+/// Rolling resistance (PFC rrlinear, mu_r 0.3) on the same pack at local damping 0.3: with
+/// the rolling dashpot (0.3 of critical, Ai et al. 2011) it rests, and looser than without
+/// rolling resistance (the grains' rolling held back, as angular grains' would be); the bare
+/// rolling spring does not (measured: ratio 0.19-0.21 from 0.6 s to 0.73 s with the kinetic
+/// energy at 1e-7-1e-6 J, a ringing the spring alone does not damp, as Ai et al. found for
+/// their type A/B models). Measured: 200,290 steps, 0.507 s, mean height 33.9 mm against
+/// 30.0 mm at rest without rolling resistance (`stiff_clump_pack_rests_at_lower_local_damping`).
+#[test]
+fn stiff_clump_pack_rests_looser_with_damped_rolling_resistance() {
+    let mut w = rolling_pack(0.3, 0.3);
+    let out = w.solve_ratio(1e-5, 400_000).unwrap();
+    let z = mean_height(&w);
+    println!("{out:?} t {} s mean height {z} m", w.time());
+    assert!(out.converged, "{out:?}");
+    assert!(z > 0.032, "mean height {z} m: no looser than without rolling resistance");
+}
+
+/// [`pack_damped`] at kn 0.52e8 N/m and local damping 0.3 with rolling resistance `mu_r`
+/// and rolling dashpot ratio `eta` [-].
+fn rolling_pack(mu_r: f64, eta: f64) -> World {
+    let mat = Material {
+        local_damping: 0.3,
+        rolling_friction: mu_r,
+        rolling_damping: eta,
+        ..linear_material(2650.0, 0.52e8, 0.52e8, 0.5)
+    };
+    pack_of(mat, true)
 }

@@ -4,7 +4,10 @@
 //! twisting spin is not resisted. Checked against closed forms:
 //! - one step of a prescribed relative spin gives exactly that moment (and the cap);
 //! - a sphere on a frictionless floor rocks at `Omega = sqrt(k_r / I)`;
-//! - a saturated moment brakes a spin at the constant rate `mu_r R m g / I`;
+//! - a saturated moment brakes a spin at the constant rate `mu_r R m g / I`, with or without
+//!   the rolling dashpot (off at the cap, and never carrying the moment past it);
+//! - the rolling dashpot `2 eta_r sqrt(k_r I_r)` (Ai et al. 2011, `I_r = I + m R^2` on a wall)
+//!   gives the rocking the log decrement of damping ratio `eta_r sqrt(I_r / I)`;
 //! - on an incline a sphere stays put while `tan(theta) <= mu_r` and above rolls with
 //!   `a = 5/7 g (sin(theta) - mu_r cos(theta))` (`I a / R^2 = F_s - mu_r m g cos(theta)` with
 //!   `m a = m g sin(theta) - F_s`, for a solid sphere `I = 2/5 m R^2`).
@@ -76,8 +79,14 @@ fn the_moment_is_capped_at_mu_r_rstar_fn() {
 
 /// A sphere resting on a floor (equilibrium overlap, gravity down).
 fn sphere_on_floor(friction: f64, mu_r: f64, gravity: Vec3, dt: f64) -> (World, usize, f64) {
+    sphere_on_damped_floor(friction, mu_r, 0.0, gravity, dt)
+}
+
+/// [`sphere_on_floor`] with a rolling dashpot of ratio `eta` [-].
+fn sphere_on_damped_floor(friction: f64, mu_r: f64, eta: f64, gravity: Vec3, dt: f64) -> (World, usize, f64) {
     let mat = Material {
         normal_damping_ratio: 0.7,
+        rolling_damping: eta,
         ..material(friction, mu_r)
     };
     let (mut w, m) = world_one_material(mat, ModelKind::Linear);
@@ -122,22 +131,62 @@ fn a_sphere_on_a_frictionless_floor_rocks_at_sqrt_kr_over_i() {
 /// kinetic energy lost is booked as slip (the ledger balances).
 #[test]
 fn a_saturated_moment_brakes_a_spin_at_mu_r_r_m_g_over_i() {
+    for eta in [0.0, 0.3] {
+        saturated_brake(eta);
+    }
+}
+
+fn saturated_brake(eta: f64) {
     let (mu_r, g) = (0.3, 9.81);
-    let (mut w, s, r) = sphere_on_floor(0.0, mu_r, Vec3::new(0.0, 0.0, -g), 1e-6);
+    let (mut w, s, r) = sphere_on_damped_floor(0.0, mu_r, eta, Vec3::new(0.0, 0.0, -g), 1e-6);
     let m = sphere_mass(r);
     w.set_angular_velocity(s, Vec3::new(0.0, 20.0, 0.0)).unwrap();
     w.cycle(100).unwrap();
+    // The ledger from here: the start state's velocity-dependent moments act over the first
+    // half step unbooked (as any dashpot's), which a dashpot at this spin makes visible.
+    w.reset_energy();
     let (t1, w1) = (w.time(), w.angular_velocities()[s].y);
     w.cycle(20_000).unwrap();
     let (t2, w2) = (w.time(), w.angular_velocities()[s].y);
     let rate = (w1 - w2) / (t2 - t1);
     let theory = mu_r * r * m * g / (0.4 * m * r * r);
-    eprintln!("spin falls at {rate:.6} rad/s^2, theory {theory:.6}");
+    eprintln!("eta {eta}: spin falls at {rate:.6} rad/s^2, theory {theory:.6}");
     assert!(rel(rate, theory) < 1e-6, "{rate} vs {theory}");
     let e = w.energy();
     eprintln!("slip {:e} J, balance error {:e}", e.slip, e.balance_error());
-    assert!(e.slip > 0.9 * 0.2 * m * r * r * (20.0f64.powi(2) - w2 * w2));
+    assert!(e.slip > 0.99 * 0.2 * m * r * r * (w1 * w1 - w2 * w2));
     assert!(e.balance_error().abs() < 1e-6);
+}
+
+/// The rolling dashpot damps the rocking of the frictionless-floor test: about its centre the
+/// sphere turns with `I = 2/5 m R^2` while the dashpot is set for `I_r = I + m R^2`, so the
+/// damping ratio is `zeta = eta_r sqrt(I_r / I)` and successive spin peaks of the same sign
+/// fall by `exp(-2 pi zeta / sqrt(1 - zeta^2))`.
+#[test]
+fn the_rolling_dashpot_gives_the_rocking_its_log_decrement() {
+    let (r, eta) = (0.01, 0.05);
+    let m = sphere_mass(r);
+    let inertia = 0.4 * m * r * r;
+    let omega = (KS * r * r / inertia).sqrt();
+    let (mut w, s, _) = sphere_on_damped_floor(0.0, 0.5, eta, Vec3::new(0.0, 0.0, -9.81), 1e-3 / omega);
+    let w0 = 0.1 * 0.5 * r * m * 9.81 / (KS * r * r) * omega;
+    w.set_angular_velocity(s, Vec3::new(w0, 0.0, 0.0)).unwrap();
+    // Local maxima of the spin: one per period.
+    let (mut peaks, mut last, mut before) = (Vec::new(), w0, f64::NEG_INFINITY);
+    while peaks.len() < 3 {
+        w.step().unwrap();
+        let now = w.angular_velocities()[s].x;
+        if last > before && last >= now && last > 0.0 {
+            peaks.push(last);
+        }
+        (before, last) = (last, now);
+        assert!(w.time() < 20.0 / omega, "no peaks");
+    }
+    let zeta = eta * (3.5f64).sqrt();
+    let expect = (-2.0 * std::f64::consts::PI * zeta / (1.0 - zeta * zeta).sqrt()).exp();
+    let measured = peaks[2] / peaks[1];
+    eprintln!("peak ratio {measured:.6}, theory {expect:.6} (zeta {zeta:.4})");
+    assert!(rel(measured, expect) < 2e-3, "{measured} vs {expect}");
 }
 
 /// Runs 0.2 s on an incline of `deg`; returns the distance travelled along the slope [m].

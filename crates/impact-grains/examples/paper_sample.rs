@@ -3,7 +3,8 @@
 //! prints each stage's steps: `cargo run --release -p impact-grains --example paper_sample --
 //! [radius_mm height_mm [spheres]]` from the workspace root. Environment overrides for
 //! experiments: `STIFFNESS_SCALE`, `DENSITY_SCALE`, `REST_DAMPING`, `STAGE_DAMPING`, `KN` (ks = kn / 2) [N/m],
-//! `SEED`, `CALM` (1 = kinetic damping in the rests), `PRESS_SPEED` (largest platen speed) [m/s].
+//! `SEED`, `CALM` (1 = kinetic damping in the rests), `PRESS_SPEED` (largest platen speed) [m/s],
+//! `ROLLING` (rolling friction mu_r of the grains and walls) [-], `ROLLING_DAMPING` [-], `RAMP_STEPS` (steps a doubling of the stiffness takes). Each stage is traced on stderr.
 
 use impact_dem::Material;
 use impact_dem::trimesh::TriMesh;
@@ -30,6 +31,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Some(kn) => Material { kn, ks: 0.5 * kn, ..ballast },
         None => ballast,
     };
+    let ballast = Material { rolling_friction: env_f64("ROLLING").unwrap_or(0.0), rolling_damping: env_f64("ROLLING_DAMPING").unwrap_or(0.0), ..ballast };
     let seed = env_f64("SEED").map_or(2758, |s| s as u64);
     let mut spec = SampleSpec::new(radius, height, 0.74, ballast, seed);
     spec.max_steps = 3_000_000;
@@ -44,6 +46,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     if let Some(v) = env_f64("STAGE_DAMPING") {
         spec.stage_damping = Some(v);
+    }
+    spec.trace = true;
+    if let Some(v) = env_f64("RAMP_STEPS") {
+        spec.ramp_steps = v as u64;
     }
     spec.calm = env_f64("CALM").is_some_and(|v| v > 0.0);
     if let Some(v) = env_f64("PRESS_SPEED") {

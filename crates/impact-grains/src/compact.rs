@@ -22,7 +22,7 @@
 //! 4. lift the platen off, rest under gravity between floor and wall alone, to `ratio` (at
 //!    most `stage_steps`); while the sample then stands above the target, the platen aims
 //!    lower by the excess and stages 2-4 run again (at most `PRESS_ROUNDS` rounds);
-//! 5. restore the true stiffness (when `stiffness_scale` < 1, doubling it every `RAMP_STEPS`)
+//! 5. restore the true stiffness (when `stiffness_scale` < 1, doubling it every `ramp_steps`)
 //!    and rest to `ratio`;
 //! 6. restore the true inertia and, unless it is kept, remove the rest dashpot, and check the
 //!    rest under the material's own law: the state handed back.
@@ -78,6 +78,9 @@ pub struct SampleSpec {
     pub ratio: f64,
     /// Most steps of each intermediate rest (under the platen, after lifting it) [-].
     pub stage_steps: u64,
+    /// Steps over which the stiffness doubles on the way back from `stiffness_scale`, in
+    /// eight equal factors 2^(1/8) [-].
+    pub ramp_steps: u64,
     /// Step budget of all stages together [-].
     pub max_steps: u64,
     /// Trial drop points per grain in the deposition [-].
@@ -111,6 +114,9 @@ pub struct SampleSpec {
     /// (docs/grains.md): the rest under the platen ended in about 20,000 steps instead of
     /// standing at ratio 1e-2 after 30,000. `false` = damping alone.
     pub calm: bool,
+    /// Print each stage's end (and every 20,000 steps of a rest: ratio, void ratio, time) to
+    /// standard error, for long generations.
+    pub trace: bool,
 }
 
 impl SampleSpec {
@@ -136,6 +142,7 @@ impl SampleSpec {
             settle_ratio: 1e-3,
             ratio: 1e-5,
             stage_steps: 100_000,
+            ramp_steps: 1000,
             max_steps: 2_000_000,
             candidates: 16,
             safety: 0.3,
@@ -144,6 +151,7 @@ impl SampleSpec {
             density_scale: 10.0,
             stage_damping: None,
             calm: false,
+            trace: false,
         }
     }
 
@@ -415,11 +423,14 @@ const PRESS_ROUNDS: usize = 4;
 /// Half-width of the void ratio band the sample must end in [-] (the brief's +- 0.02).
 pub const VOID_RATIO_TOLERANCE: f64 = 0.02;
 
+/// Steps between two trace lines of a rest [-].
+const TRACE_STEPS: u64 = 20_000;
+
 /// Steps between two platen speed updates [-].
 const CONTROL_INTERVAL: u64 = 10;
 
-/// Steps at each doubling of the contact stiffness back to the material's [-].
-const RAMP_STEPS: u64 = 1000;
+/// Pieces of each doubling of the contact stiffness back to the material's [-].
+const RAMP_PIECES: u64 = 8;
 
 /// Time over which a loaded platen must keep 5 % of its speed, or the friction is cut [s].
 const STALL_WINDOW: f64 = 0.005;
@@ -514,12 +525,20 @@ impl<'a> Compaction<'a> {
     /// and with `SampleSpec::calm` kinetic damping ([`Self::solve_calm`]).
     fn solve(&mut self, ratio: f64, cap: u64, strict: bool, stage: &str) -> Result<u64, GrainError> {
         let left = self.budget(stage)?.min(cap);
-        let (steps, converged, r) = if self.spec.calm {
-            self.solve_calm(ratio, left)?
-        } else {
-            let o = self.world.solve_ratio(ratio, left)?;
-            (o.steps, o.converged, o.ratio)
-        };
+        // With `trace`, in pieces of TRACE_STEPS with a line after each.
+        let piece = if self.spec.trace { TRACE_STEPS } else { u64::MAX };
+        let (mut steps, mut converged, mut r) = (0, false, f64::INFINITY);
+        while steps < left && !converged {
+            let n = piece.min(left - steps);
+            let (k, c, rr) = if self.spec.calm {
+                self.solve_calm(ratio, n)?
+            } else {
+                let o = self.world.solve_ratio(ratio, n)?;
+                (o.steps, o.converged, o.ratio)
+            };
+            (steps, converged, r) = (steps + k, c, rr);
+            self.trace(stage, steps, r);
+        }
         self.used += steps;
         if strict && !converged {
             return Err(GrainError::Invalid {
@@ -528,6 +547,52 @@ impl<'a> Compaction<'a> {
             });
         }
         Ok(steps)
+    }
+
+    /// One trace line (`SampleSpec::trace`).
+    fn trace(&self, stage: &str, steps: u64, ratio: f64) {
+        if self.spec.trace {
+            let (kt, kr) = self.world.kinetic_energy();
+            let e = self.world.energy();
+            eprintln!(
+                "sample: {stage}: {steps} steps, ratio {ratio:.3e}, void ratio {:.4}, dt {:.3e} s, {} steps in all; \
+                 kinetic {:.3e} J, gravity work {:.5e} J, slip {:.5e} J, local damping {:.5e} J, dashpots {:.5e} J",
+                self.void_ratio(),
+                self.world.dt(),
+                self.used + steps,
+                kt + kr,
+                e.work_gravity,
+                e.slip,
+                e.local_damping,
+                e.dashpot
+            );
+            if std::env::var_os("IMPACT_TRACE_GRAINS").is_some() {
+                // DEBUG: the five grains of most kinetic energy.
+                let mut k: Vec<(f64, usize)> = self
+                    .bodies
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(i, &id)| {
+                        let b = self.world.rigid_body(id)?;
+                        let w = b.angular_velocity();
+                        Some((0.5 * b.mass() * b.velocity.norm_squared() + 0.5 * b.mass() * 1e-4 * w.norm_squared(), i))
+                    })
+                    .collect();
+                k.sort_by(|a, b| b.0.total_cmp(&a.0));
+                for &(e, i) in k.iter().take(5) {
+                    let b = self.world.rigid_body(self.bodies[i]).unwrap();
+                    eprintln!(
+                        "  grain {i}: ~ke {e:.2e} J, m {:.3} kg, at ({:.3}, {:.3}, {:.3}) m, v {:.2e} m/s, w {:.2e} rad/s",
+                        b.mass(),
+                        b.position.x,
+                        b.position.y,
+                        b.position.z,
+                        b.velocity.norm(),
+                        b.angular_velocity().norm()
+                    );
+                }
+            }
+        }
     }
 
     /// Cycle until the unbalanced ratio is below `ratio` (checked every 10 steps, as
@@ -573,14 +638,14 @@ impl<'a> Compaction<'a> {
     /// step follows.
     fn set_compaction_law(&mut self, friction: f64, scale: f64, damped: bool) -> Result<(), GrainError> {
         let law = match self.law {
-            PairLaw::Linear { kn, ks, beta_n, beta_s, no_tension_dashpot, rolling_friction, .. } => PairLaw::Linear {
+            PairLaw::Linear { kn, ks, beta_n, beta_s, no_tension_dashpot, rolling, .. } => PairLaw::Linear {
                 kn: kn * scale,
                 ks: ks * scale,
                 friction,
                 beta_n,
                 beta_s,
                 no_tension_dashpot,
-                rolling_friction,
+                rolling,
             },
             PairLaw::Hertz { e_star, g_star, damp, .. } => {
                 PairLaw::Hertz { e_star: e_star * scale, g_star: g_star * scale, damp, friction }
@@ -685,6 +750,7 @@ impl<'a> Compaction<'a> {
         }
         self.world.set_wall_velocity(self.platen, Vec3::zeros())?;
         self.lowest_friction = friction;
+        self.trace("pressed", 0, self.world.unbalanced_ratio());
         Ok(())
     }
 
@@ -714,17 +780,19 @@ impl<'a> Compaction<'a> {
         Ok(())
     }
 
-    /// Back to the material's stiffness, doubling it every `RAMP_STEPS` steps so the overlaps
+    /// Back to the material's stiffness, doubling it every `ramp_steps` steps (in eight factors) so the overlaps
     /// shrink without a jolt, and rest to `ratio` with the rest dashpot; then, unless it is
     /// kept, the dashpot is removed and the rest checked under the material's own law (a
     /// dashpot carries no force at rest, so this takes a few checks).
     fn stiffen(&mut self) -> Result<(), GrainError> {
         let before = self.used;
         let mut scale = self.spec.stiffness_scale;
+        let factor = 2f64.powf(1.0 / RAMP_PIECES as f64);
+        let piece = (self.spec.ramp_steps / RAMP_PIECES).max(1);
         while scale < 1.0 {
-            scale = (2.0 * scale).min(1.0);
+            scale = (factor * scale).min(1.0);
             self.set_compaction_law(self.law.friction(), scale, true)?;
-            let n = RAMP_STEPS.min(self.budget("restoring the stiffness")?);
+            let n = piece.min(self.budget("restoring the stiffness")?);
             if self.spec.calm {
                 // Kinetic damping through the ramp too; it ends early only at rest.
                 let (steps, ..) = self.solve_calm(self.spec.ratio, n)?;
@@ -734,6 +802,7 @@ impl<'a> Compaction<'a> {
                 self.used += n;
             }
         }
+        self.trace("stiffness restored", 0, self.world.unbalanced_ratio());
         self.set_compaction_law(self.law.friction(), 1.0, true)?;
         self.steps.rest = self.used - before + self.solve(self.spec.ratio, u64::MAX, true, "final rest")?;
         // The state handed back: true inertia, and the material's own law unless the
@@ -808,11 +877,11 @@ impl<'a> Compaction<'a> {
 /// which damps both directions.
 pub fn with_rest_damping(law: PairLaw, beta: f64) -> PairLaw {
     match law {
-        PairLaw::Linear { kn, ks, friction, beta_n, beta_s, no_tension_dashpot, rolling_friction } => PairLaw::Linear {
+        PairLaw::Linear { kn, ks, friction, beta_n, beta_s, no_tension_dashpot, rolling } => PairLaw::Linear {
             kn,
             ks,
             friction,
-            rolling_friction,
+            rolling,
             beta_n: beta_n.max(beta),
             beta_s: beta_s.max(beta),
             no_tension_dashpot: no_tension_dashpot || beta > beta_n,
