@@ -86,8 +86,10 @@ pub(super) fn register(r: &mut Registry<Session>) {
             ArgSpec::key("density_scale", ArgKind::Number(Dim::NONE), "largest factor on a grain's inertia while pressing and resting (small grains made heavier so they do not set the step; gravity stays on the true mass); 1 = true inertia").default("10"),
             ArgSpec::key("stage_damping", ArgKind::Number(Dim::NONE), "local damping of the grains while pressing and resting (the material's is restored for the final check); default the material's").optional(),
             ArgSpec::flag("calm", "kinetic damping (dynamic relaxation, PFC's `calm` at kinetic-energy peaks) in the rests: every grain is stopped each time the grains' kinetic energy passes a peak; a numerical device of the rest (the state at rest does not depend on it)"),
+            ArgSpec::flag("trace", "print each stage's end and every 20,000 steps of a rest (ratio, void ratio, energies) to standard error"),
             ArgSpec::key("safety", ArgKind::Number(Dim::NONE), "time step of the private world, fraction of critical").default("0.3"),
             ArgSpec::key("max_steps", ArgKind::Integer, "step budget of the whole compaction").default("3000000"),
+            ArgSpec::key("ramp_steps", ArgKind::Integer, "steps each doubling of the stiffness takes on the way back from `stiffness_scale` (in eight factors 2^(1/8))").default("1000"),
         ],
         run: generate,
     });
@@ -260,8 +262,10 @@ fn spec(it: &Interp, a: &Args, material: impact_dem::MaterialId) -> Result<Sampl
             .with_help("the paper's local damping is 0.7; 0.3 rests the soft stages faster (docs/grains.md)"));
     }
     spec.calm = a.flag("calm");
+    spec.trace = a.flag("trace");
     spec.safety = a.f64("safety");
     spec.max_steps = u64::try_from(a.int("max_steps")).unwrap_or(0);
+    spec.ramp_steps = u64::try_from(a.int("ramp_steps")).unwrap_or(0);
     Ok(spec)
 }
 

@@ -170,6 +170,12 @@ impl SampleSpec {
         }
         positive("settling ratio", self.settle_ratio)?;
         positive("rest ratio", self.ratio)?;
+        if self.ramp_steps < RAMP_PIECES {
+            return Err(GrainError::Invalid {
+                what: "stiffness ramp",
+                message: format!("ramp_steps must be at least {RAMP_PIECES} (one step a factor), got {}", self.ramp_steps),
+            });
+        }
         if !(self.compaction_friction.is_finite() && self.compaction_friction >= 0.0) {
             return Err(GrainError::Invalid {
                 what: "compaction friction",
@@ -566,32 +572,6 @@ impl<'a> Compaction<'a> {
                 e.local_damping,
                 e.dashpot
             );
-            if std::env::var_os("IMPACT_TRACE_GRAINS").is_some() {
-                // DEBUG: the five grains of most kinetic energy.
-                let mut k: Vec<(f64, usize)> = self
-                    .bodies
-                    .iter()
-                    .enumerate()
-                    .filter_map(|(i, &id)| {
-                        let b = self.world.rigid_body(id)?;
-                        let w = b.angular_velocity();
-                        Some((0.5 * b.mass() * b.velocity.norm_squared() + 0.5 * b.mass() * 1e-4 * w.norm_squared(), i))
-                    })
-                    .collect();
-                k.sort_by(|a, b| b.0.total_cmp(&a.0));
-                for &(e, i) in k.iter().take(5) {
-                    let b = self.world.rigid_body(self.bodies[i]).unwrap();
-                    eprintln!(
-                        "  grain {i}: ~ke {e:.2e} J, m {:.3} kg, at ({:.3}, {:.3}, {:.3}) m, v {:.2e} m/s, w {:.2e} rad/s",
-                        b.mass(),
-                        b.position.x,
-                        b.position.y,
-                        b.position.z,
-                        b.velocity.norm(),
-                        b.angular_velocity().norm()
-                    );
-                }
-            }
         }
     }
 
@@ -788,7 +768,7 @@ impl<'a> Compaction<'a> {
         let before = self.used;
         let mut scale = self.spec.stiffness_scale;
         let factor = 2f64.powf(1.0 / RAMP_PIECES as f64);
-        let piece = (self.spec.ramp_steps / RAMP_PIECES).max(1);
+        let piece = self.spec.ramp_steps / RAMP_PIECES;
         while scale < 1.0 {
             scale = (factor * scale).min(1.0);
             self.set_compaction_law(self.law.friction(), scale, true)?;
