@@ -8,9 +8,11 @@
 //! Why a stage of its own: sphere clumps roll where angular grains would interlock, so a pack
 //! of a few spheres a grain creeps under gravity at the paper's stiffness (docs/grains.md);
 //! rolling resistance is the physical effect that stands in for the lost angularity. It reads
-//! only positions, spins and the pair list, so it runs after the contact forces, in pair
-//! order (a fixed-order sum), and costs nothing when no law has it. Bonded pairs (intact or
+//! only positions, spins and the pair list, so it runs after the contact forces (per pair in
+//! parallel, the moments added in pair order), and costs nothing when no law has it. Bonded pairs (intact or
 //! broken) and mesh walls do not get it.
+
+use rayon::prelude::*;
 
 use crate::Vec3;
 use crate::forces::ForceStats;
@@ -61,6 +63,7 @@ pub(crate) fn rolling_moment(c: &ContactConsts, n: Vec3, w_rel: Vec3, fn_spring:
 }
 
 /// One contact's rolling result.
+#[derive(Debug, Default, Clone, Copy)]
 pub(crate) struct RollingOut {
     /// Moment on body i (j gets the opposite) [N m].
     pub moment: Vec3,
@@ -85,30 +88,73 @@ pub(crate) fn any_rolling(pairs: &PairStore, wc: &WallContacts) -> bool {
     pairs.table.iter().chain(wc.consts.iter()).any(|c| c.c_kr > 0.0)
 }
 
+/// Pairs a parallel task of the pair part takes [-]. NOTE: a constant, not the thread count,
+/// so the energy sums (chunk partials added in chunk order) are the same for any thread count.
+const CHUNK: usize = 2048;
+
+/// Reusable buffers of the rolling stage.
+#[derive(Debug, Default, Clone)]
+pub(crate) struct RollingScratch {
+    /// Moment on i of each pair this step [N m] (zero when apart).
+    out: Vec<Vec3>,
+    /// Energy partials of each chunk of pairs.
+    sums: Vec<RollingOut>,
+}
+
 /// Adds the rolling moments of every touching pair and plane/cylinder wall contact to the
-/// spheres' torques (and the walls'), in list order; slip and strain go to `stats`.
-pub(crate) fn rolling_stage(s: &mut SphereSet, pairs: &mut PairStore, wc: &mut WallContacts, walls: &mut [Wall], dt: f64, stats: &mut ForceStats) {
-    let mut sum = RollingOut { moment: Vec3::zeros(), slip: 0.0, dash: 0.0, strain: 0.0 };
-    pairs.rolling.resize(pairs.len(), Vec3::zeros());
-    for p in 0..pairs.len() {
-        let c = *pairs.consts(p);
-        let m = &mut pairs.rolling[p];
-        if c.c_kr <= 0.0 {
-            *m = Vec3::zeros();
-            continue;
+/// spheres' torques (and the walls'); slip, dashpot and strain energy go to `stats`. The pairs'
+/// moments are computed in parallel chunks and added serially in pair order, then the wall
+/// contacts' in list order.
+pub(crate) fn rolling_stage(
+    s: &mut SphereSet,
+    (pairs, wc): (&mut PairStore, &mut WallContacts),
+    walls: &mut [Wall],
+    (dt, stats): (f64, &mut ForceStats),
+    scratch: &mut RollingScratch,
+) {
+    let m = pairs.len();
+    pairs.rolling.resize(m, Vec3::zeros());
+    scratch.out.resize(m, Vec3::zeros());
+    scratch.sums.resize(m.div_ceil(CHUNK), RollingOut::default());
+    {
+        let (pos, radius, omega) = (&s.pos, &s.radius, &s.omega);
+        let PairStore { i: pi, j: pj, cidx, table, rolling, .. } = &mut *pairs;
+        let (pi, pj, cidx, table) = (&*pi, &*pj, &*cidx, &*table);
+        rolling
+            .par_chunks_mut(CHUNK)
+            .zip(scratch.out.par_chunks_mut(CHUNK))
+            .zip(scratch.sums.par_iter_mut())
+            .enumerate()
+            .for_each(|(ch, ((moments, out), sum))| {
+                *sum = RollingOut::default();
+                for (k, (mr, o)) in moments.iter_mut().zip(out.iter_mut()).enumerate() {
+                    let p = ch * CHUNK + k;
+                    *o = Vec3::zeros();
+                    let c = &table[cidx[p] as usize];
+                    let (i, j) = (pi[p] as usize, pj[p] as usize);
+                    let d = pos[i] - pos[j];
+                    let reach = radius[i] + radius[j];
+                    let d2 = d.dot(&d);
+                    if c.c_kr <= 0.0 || d2 >= reach * reach || d2 == 0.0 {
+                        *mr = Vec3::zeros(); // apart: the moment goes with the contact
+                        continue;
+                    }
+                    let dist = d2.sqrt();
+                    let r = rolling_moment(c, d / dist, omega[i] - omega[j], c.c_kn * (reach - dist), mr, dt);
+                    *o = r.moment;
+                    sum.add(&r);
+                }
+            });
+    }
+    let mut sum = RollingOut::default();
+    for part in &scratch.sums {
+        sum.add(part);
+    }
+    for (p, mo) in scratch.out.iter().enumerate() {
+        if *mo != Vec3::zeros() {
+            s.torque[pairs.i[p] as usize] += mo;
+            s.torque[pairs.j[p] as usize] -= mo;
         }
-        let (i, j) = (pairs.i[p] as usize, pairs.j[p] as usize);
-        let d = s.pos[i] - s.pos[j];
-        let dist = d.norm();
-        let dn = s.radius[i] + s.radius[j] - dist;
-        if dn <= 0.0 || dist == 0.0 {
-            *m = Vec3::zeros(); // apart: the moment goes with the contact
-            continue;
-        }
-        let o = rolling_moment(&c, d / dist, s.omega[i] - s.omega[j], c.c_kn * dn, m, dt);
-        s.torque[i] += o.moment;
-        s.torque[j] -= o.moment;
-        sum.add(&o);
     }
     wc.rolling.resize(wc.len(), Vec3::zeros());
     for k in 0..wc.len() {

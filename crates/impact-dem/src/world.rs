@@ -130,6 +130,7 @@ pub struct World {
     bonded: bonds::BondedContacts,
     /// Some contact of the lists has rolling resistance (set at each rebuild).
     rolling_on: bool,
+    rolling_scratch: crate::rolling::RollingScratch,
 }
 
 impl World {
@@ -768,8 +769,9 @@ impl World {
             &mut self.scratch_parts,
         );
         if self.rolling_on {
-            let (s, p, w, walls) = (&mut self.spheres, &mut self.pairs, &mut self.wall_contacts, &mut self.walls);
-            crate::rolling::rolling_stage(s, p, w, walls, dt, &mut self.stats);
+            let lists = (&mut self.pairs, &mut self.wall_contacts);
+            let step = (dt, &mut self.stats);
+            crate::rolling::rolling_stage(&mut self.spheres, lists, &mut self.walls, step, &mut self.rolling_scratch);
         }
         self.mesh_wall_stage(dt)?;
         self.accumulate_body_loads();

@@ -1,5 +1,6 @@
 //! Determinism (project rule) with rigid bodies: clumps, free spheres and a mesh floor run in
-//! rayon pools of 1, 2 and 4 threads give bitwise-identical states, body states and wall loads.
+//! rayon pools of 1, 2 and 4 threads give bitwise-identical states, body states and wall loads,
+//! with and without rolling resistance.
 
 mod common;
 use common::*;
@@ -8,10 +9,12 @@ use impact_dem::trimesh::TriMesh;
 use impact_dem::{Material, ModelKind, Vec3, WallShape, World};
 use nalgebra::UnitQuaternion;
 
-fn scene() -> World {
+fn scene(rolling_friction: f64) -> World {
     let mat = Material {
         local_damping: 0.2,
         normal_damping_ratio: 0.1,
+        rolling_friction,
+        rolling_damping: 0.3,
         ..linear_material(2500.0, 2e4, 2e4, 0.5)
     };
     let (mut w, m) = world_one_material(mat, ModelKind::Linear);
@@ -117,11 +120,33 @@ fn clumps_and_mesh_wall_same_bits_for_1_2_4_threads() {
             .build()
             .unwrap();
         pool.install(|| {
-            let mut w = scene();
+            let mut w = scene(0.0);
             w.cycle(1500).unwrap();
             assert!(w.wall_contact_count() > 20, "clumps reached the floor");
             assert!(w.clump_count() == 1500);
             bits(&w)
+        })
+    };
+    let one = run(1);
+    assert_eq!(one, run(2), "2 threads");
+    assert_eq!(one, run(4), "4 threads");
+}
+
+/// The same with rolling resistance (its pair moments computed in parallel chunks, added in
+/// pair order), its energy terms included.
+#[test]
+fn rolling_resistance_same_bits_for_1_2_4_threads() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut w = scene(0.3);
+            w.cycle(8000).unwrap(); // the layers fall onto each other
+            let (cand, touch) = (w.neighbour_pair_count(), w.pair_contact_count());
+            assert!(cand > 2 * 2048, "more than two chunks of candidate pairs: {cand} ({touch} touching)");
+            assert!(touch > 1000, "touching pairs: {touch}");
+            let mut b = bits(&w);
+            b.push(w.energy().dashpot.to_bits());
+            b
         })
     };
     let one = run(1);
