@@ -9,7 +9,9 @@ fn failure(name: &str, text: &str) -> String {
     std::fs::create_dir_all(&dir).unwrap();
     let script = dir.join(format!("{name}.impact"));
     std::fs::write(&script, text).unwrap();
-    let opts = RunOptions { script, output: None, threads: Some(1), seed: None, command_line: String::new() };
+    // Results beside the script in the temporary directory, not in the working directory.
+    let output = Some(script.with_extension("h5"));
+    let opts = RunOptions { script, output, threads: Some(1), seed: None, command_line: String::new() };
     match app::run(&opts, Sink::Capture(Capture::default())) {
         Ok(_) => panic!("script `{name}` should fail"),
         Err(app::RunError::Script(s)) => s.render_plain(100),

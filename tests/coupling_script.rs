@@ -14,7 +14,10 @@ fn script(name: &str, text: &str) -> std::path::PathBuf {
 
 /// Runs `text` and returns the plain rendering of its error.
 fn failure(name: &str, text: &str) -> String {
-    let opts = RunOptions { script: script(name, text), output: None, threads: Some(1), seed: None, command_line: String::new() };
+    let script = script(name, text);
+    // Results beside the script in the temporary directory, not in the working directory.
+    let output = Some(script.with_extension("h5"));
+    let opts = RunOptions { script, output, threads: Some(1), seed: None, command_line: String::new() };
     match app::run(&opts, Sink::Capture(Capture::default())) {
         Ok(_) => panic!("script `{name}` should fail"),
         Err(app::RunError::Script(s)) => s.render_plain(100),
@@ -24,7 +27,9 @@ fn failure(name: &str, text: &str) -> String {
 
 /// Runs `text` with `threads` and returns what it printed.
 fn printed(name: &str, text: &str, threads: usize) -> String {
-    let opts = RunOptions { script: script(name, text), output: None, threads: Some(threads), seed: None, command_line: String::new() };
+    let script = script(name, text);
+    let output = Some(script.with_extension(format!("{threads}.h5")));
+    let opts = RunOptions { script, output, threads: Some(threads), seed: None, command_line: String::new() };
     let capture = Capture::default();
     app::run(&opts, Sink::Capture(capture.clone())).unwrap_or_else(|e| panic!("{name}: {e}"));
     capture.text()
