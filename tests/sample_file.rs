@@ -122,3 +122,38 @@ fn the_bundled_sample_files_load() {
     }
     assert!(found >= 1);
 }
+
+/// `sample load ... kind bonded` of a sample made from `meshes` (no `grain template`s): the
+/// grains become bonded clusters of the file's own member spheres at exactly the places the
+/// rigid clumps put them (the snapshot's sphere centres and radii equal to 1e-12 m), each
+/// grain's members joined by Table 2 parallel bonds, registered as session grains whose
+/// masses the member spheres carry (the member density).
+#[test]
+fn a_sample_of_own_templates_loads_as_bonded_clusters_where_the_clumps_were() {
+    let dir = scratch("bonded");
+    let sample = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/quick/coupled_sample.h5");
+    std::fs::copy(&sample, dir.join("s.h5")).unwrap();
+    let head = "material ballast density 2700 kg/m^3 kn 0.52e8 N/m ks 0.26e8 N/m friction 0.85 damping 0.7\n\
+                bond property pb kn 4.84e8 kPa/m ks 4.84e8 kPa/m tensile 842e3 kPa cohesion 842e3 kPa multiplier 0.5\n";
+    let tail = "snapshot\ntotal = 0 kg\nbonds = 0\nloop k (1, grain.count)\n  total = total + grain.mass(k)\n  bonds = bonds + grain.bonds(k)\nendloop\n\
+                record grains grain.count\nrecord bonds bonds\nrecord grain_mass total\nrecord sphere_mass ball.total_mass\n";
+    let (rigid, _) = run(&dir, "rigid.impact", &format!("{head}sample load \"s.h5\" material ballast\n{tail}")).unwrap();
+    let (bonded, _) =
+        run(&dir, "bonded.impact", &format!("{head}sample load \"s.h5\" material ballast kind bonded bond pb\n{tail}")).unwrap();
+    let get = |d: &[(String, Vec<u64>)], name: &str| -> Vec<f64> {
+        d.iter().find(|(k, _)| k.ends_with(name)).unwrap_or_else(|| panic!("no dataset {name}")).1.iter().map(|&b| f64::from_bits(b)).collect()
+    };
+    for name in ["positions", "radii"] {
+        let (a, b) = (get(&rigid, name), get(&bonded, name));
+        assert_eq!(a.len(), b.len(), "{name}: same number of spheres");
+        let worst = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        assert!(worst < 1e-12, "{name}: members moved by {worst:e} m");
+    }
+    let grains = get(&bonded, "/records/grains")[0];
+    let bonds = get(&bonded, "/records/bonds")[0];
+    eprintln!("{grains} grains, {bonds} bonds");
+    assert_eq!(grains, 89.0, "every grain of the file is a session grain");
+    assert!(bonds >= grains, "at least a bond a grain ({bonds} bonds, {grains} grains)");
+    let (gm, sm) = (get(&bonded, "/records/grain_mass")[0], get(&bonded, "/records/sphere_mass")[0]);
+    assert!((gm - sm).abs() < 1e-9 * gm, "grain masses {gm} kg, member spheres {sm} kg");
+}

@@ -3,7 +3,7 @@
 //! (`impact_grains::compact`), with the functions `sample.void_ratio`, `sample.passing`,
 //! `sample.grains`, `sample.solid_volume` and `sample.inside`.
 
-use super::grain::{GrainKind, NewGrain, place_grain};
+use super::grain::{Grain, GrainKind, NewGrain, place_grain};
 use super::{engine_error, v3};
 use crate::session::Session;
 use impact_dem::trimesh::TriMesh;
@@ -276,7 +276,7 @@ fn generate(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
     let material = it.host.material(a.name("material")).map_err(|e| e.at(a.span("material")))?;
     let curve = curve(&it.host, a.str("gradation"), a.span("gradation"))?;
     let (templates, names) = templates(it, a)?;
-    let kind = grain_kind(it, a, names.is_some())?;
+    let kind = grain_kind(it, a)?;
     let mut spec = spec(it, a, material)?;
     spec.seed = it.host.next_seed();
     let sample = generate_sample(&templates, &curve, &spec).map_err(|e| {
@@ -310,15 +310,12 @@ fn keep_rest_damping(it: &mut Interp, a: &Args, material: impact_dem::MaterialId
     w.set_pair_law(material, material, law).map_err(|e| engine_error(e).at(a.span("keep_rest_damping")))
 }
 
-/// Rigid (default) or bonded with the named bond property; bonded needs `templates`.
-pub(super) fn grain_kind(it: &Interp, a: &Args, have_templates: bool) -> Result<GrainKind, RuntimeError> {
+/// Rigid (default) or bonded with the named bond property (clusters of the `grain template`s'
+/// fills, or of the sample's own member spheres).
+pub(super) fn grain_kind(it: &Interp, a: &Args) -> Result<GrainKind, RuntimeError> {
     match a.opt_str("kind").unwrap_or("rigid") {
         "rigid" => Ok(GrainKind::Rigid),
         "bonded" => {
-            if !have_templates {
-                return Err(RuntimeError::new("impact::arg::combination", "bonded grains need `templates` (`grain template`)")
-                    .at(a.span("kind")));
-            }
             let Some(bond) = a.opt_str("bond") else {
                 return Err(RuntimeError::new("impact::arg::combination", "bonded grains need `bond NAME`").at(a.span("kind")));
             };
@@ -394,12 +391,62 @@ fn place(it: &mut Interp, st: &mut SampleState, p: Placement) -> Result<(), Runt
         let clump = scaled_clump(&st.record.templates[g.template], g.scale, density)
             .map_err(|e| RuntimeError::new("impact::sample::generation", e.to_string()))?;
         let first = it.host.world.sphere_count();
-        it.host.world.add_clump(&clump, p.base + g.position, g.orientation, p.material).map_err(engine_error)?;
+        match p.kind {
+            GrainKind::Rigid => {
+                it.host.world.add_clump(&clump, p.base + g.position, g.orientation, p.material).map_err(engine_error)?;
+            }
+            GrainKind::Bonded { bond, gap } => {
+                let t = &st.record.templates[g.template];
+                let fill = impact_grains::SphereFill {
+                    centres: t.centres.iter().map(|c| c * g.scale).collect(),
+                    radii: t.radii.iter().map(|r| r * g.scale).collect(),
+                    voxel_size: 0.0,
+                };
+                place_cluster(it, &clump.properties, &fill, g, (p, bond, gap))?
+            }
+        }
         st.spheres.push(first..it.host.world.sphere_count());
         st.sizes.push(g.size);
         st.volumes.push(clump.properties.volume);
         st.solid_volume += clump.properties.volume;
     }
+    Ok(())
+}
+
+/// Places grain `g` as a bonded cluster of its members `fill` (mesh frame about the centroid,
+/// at the grain's scale): free spheres at the member density that gives the grain its mesh
+/// mass (`props`), joined by parallel bonds `bond` between members at most `gap` apart (as
+/// `grain create ... kind bonded`), and registered as a session grain (numbered in
+/// `/bonds/breaks`).
+fn place_cluster(
+    it: &mut Interp,
+    props: &impact_dem::rigid::MassProperties,
+    fill: &impact_grains::SphereFill,
+    g: GrainPlacement,
+    (p, bond, gap): (Placement, impact_dem::BondParamsId, f64),
+) -> Result<(), RuntimeError> {
+    let cluster = impact_grains::BondedClusterTemplate::from_fill(props, fill, gap)
+        .map_err(|e| RuntimeError::new("impact::sample::generation", e.to_string()))?;
+    let id = it.host.grains.len() as u32;
+    let w = &mut it.host.world;
+    let first = w.sphere_count();
+    for (c, &r) in cluster.centres.iter().zip(&cluster.radii) {
+        let i = w.add_sphere(p.base + g.position + g.orientation * c, r, p.material).map_err(engine_error)?;
+        w.set_sphere_density(i, cluster.member_density).map_err(engine_error)?;
+    }
+    for &[a, b] in &cluster.bonds {
+        w.add_bond(first + a as usize, first + b as usize, bond, id).map_err(engine_error)?;
+    }
+    let spheres = first..w.sphere_count();
+    it.host.grains.push(Grain {
+        template: format!("sample template {}", g.template + 1),
+        kind: p.kind,
+        body: None,
+        spheres,
+        bonds: cluster.bonds.len(),
+        size: g.size,
+        mass: props.mass,
+    });
     Ok(())
 }
 

@@ -26,7 +26,7 @@ pub(super) fn register(r: &mut Registry<Session>) {
         args: vec![
             ArgSpec::positional("file", ArgKind::Str, "the sample file (relative to the script's directory)"),
             ArgSpec::key("material", ArgKind::Name, "material of the grains").required(),
-            ArgSpec::key("kind", ArgKind::Name, "`rigid` (clumps, the default) or `bonded` (clusters joined by `bond`; needs a sample made from `templates`)").optional(),
+            ArgSpec::key("kind", ArgKind::Name, "`rigid` (clumps, the default) or `bonded` (clusters joined by `bond`: of the `grain template`s' fills, or of the file's own member spheres)").optional(),
             ArgSpec::key("bond", ArgKind::Name, "bond property of bonded grains (`bond property`)").optional(),
             ArgSpec::key("gap", ArgKind::Number(Dim::LENGTH), "bonded grains: bond members whose surfaces are at most this far apart").default("0 m"),
             ArgSpec::key("base", ArgKind::Vec3(Dim::LENGTH), "centre of the mould's floor").default("(0 m, 0 m, 0 m)"),
@@ -65,7 +65,7 @@ fn load(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
     let path = it.host.script_dir.join(a.str("file"));
     let record = sample_file::read(&path).map_err(|e| file_error(e).at(a.span("file")))?;
     check_templates(it, a, &record)?;
-    let kind = grain_kind(it, a, record.template_names.is_some())?;
+    let kind = grain_kind(it, a)?;
     // NOTE: the seed generate would draw, so later generation commands see the same streams.
     let _ = it.host.next_seed();
     let placement = Placement { kind, material, base: v3(a.vec3("base")) };
