@@ -4,11 +4,12 @@
 //! [radius_mm height_mm [spheres]]` from the workspace root. Environment overrides for
 //! experiments: `STIFFNESS_SCALE`, `DENSITY_SCALE`, `REST_DAMPING`, `STAGE_DAMPING`, `KN` (ks = kn / 2) [N/m],
 //! `SEED`, `CALM` (1 = kinetic damping in the rests), `PRESS_SPEED` (largest platen speed) [m/s],
-//! `ROLLING` (rolling friction mu_r of the grains and walls) [-], `ROLLING_DAMPING` [-], `RAMP_STEPS` (steps a doubling of the stiffness takes). Each stage is traced on stderr.
+//! `ROLLING` (rolling friction mu_r of the grains and walls) [-], `ROLLING_DAMPING` [-], `RAMP_STEPS` (steps a doubling of the stiffness takes),
+//! `GRADING=coarse` (26.5/37.5/53 mm passing 2/25/90 %, inside AS 2758.7 near its coarse edge). Each stage is traced on stderr.
 
 use impact_dem::Material;
 use impact_dem::trimesh::TriMesh;
-use impact_grains::{Envelope, FillParams, PackingTemplate, SampleSpec, fill_mesh, generate_sample};
+use impact_grains::{Envelope, FillParams, PackingTemplate, SampleSpec, SieveTable, fill_mesh, generate_sample};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<f64> = std::env::args().skip(1).map(|a| a.parse()).collect::<Result<_, _>>()?;
@@ -56,7 +57,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         spec.platen_speed = v;
     }
     let env = Envelope::as2758_7();
-    let s = generate_sample(&templates, &env.mid_curve(0.019), &spec)?;
+    // GRADING=coarse: a curve inside the envelope near its coarse edge (few fines).
+    let curve = match std::env::var("GRADING").as_deref() {
+        Ok("coarse") => SieveTable::new(&[0.019, 0.0265, 0.0375, 0.053, 0.063], &[0.0, 2.0, 25.0, 90.0, 100.0])?,
+        _ => env.mid_curve(0.019),
+    };
+    let s = generate_sample(&templates, &curve, &spec)?;
     let check = env.check(&s.passing);
     println!(
         "{} grains, {} spheres, dt {:.3e} s; loose e {:.3}, pressed e {:.4}, final e {:.4}, ratio {:.2e}, inside AS 2758.7 {}; steps {:?}; {:.1} s",
