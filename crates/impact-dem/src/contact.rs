@@ -160,13 +160,7 @@ fn linear(
         dash = fn_spring * vn * dt;
         fnorm = 0.0;
     }
-    // Rotate the stored shear force into the new contact plane, keeping its magnitude.
-    let old2 = fs.dot(fs);
-    let mut f = *fs - n * fs.dot(&n);
-    let p2 = f.dot(&f);
-    if p2 > 0.0 && p2 != old2 {
-        f *= (old2 / p2).sqrt();
-    }
+    let mut f = into_plane(fs, &n);
     let f_old = f;
     f -= vtr * (c.c_kt * dt);
     let f2 = f.dot(&f);
@@ -198,6 +192,19 @@ fn linear(
         dash,
         strain,
     }
+}
+
+/// A stored tangential vector (shear force, rolling moment) rotated into the contact plane of
+/// unit normal `n`, keeping its magnitude (the plane turned since the vector was stored).
+#[inline(always)]
+pub(crate) fn into_plane(v: &Vec3, n: &Vec3) -> Vec3 {
+    let old2 = v.dot(v);
+    let mut t = *v - n * v.dot(n);
+    let p2 = t.dot(&t);
+    if p2 > 0.0 && p2 != old2 {
+        t *= (old2 / p2).sqrt();
+    }
+    t
 }
 
 /// Tangent normal stiffness at overlap `dn` [N/m], for the critical time step.

@@ -26,14 +26,9 @@ use crate::walls::Wall;
 /// spring force [N], `dt` the step [s] (0: the stored moment, no increment).
 #[inline]
 pub(crate) fn rolling_moment(c: &ContactConsts, n: Vec3, w_rel: Vec3, fn_spring: f64, m: &mut Vec3, dt: f64) -> RollingOut {
-    // Rotate the stored moment into the new tangent plane, keeping its magnitude (as the
-    // shear force); only the bending part of the relative spin loads it (PFC: no twisting).
-    let old2 = m.dot(m);
-    let mut mt = *m - n * m.dot(&n);
-    let p2 = mt.dot(&mt);
-    if p2 > 0.0 && p2 != old2 {
-        mt *= (old2 / p2).sqrt();
-    }
+    // The stored moment turned with the contact plane (as the shear force); only the bending
+    // part of the relative spin loads it (PFC: no twisting).
+    let mut mt = crate::contact::into_plane(m, &n);
     let m_old = mt;
     let w_bend = w_rel - n * w_rel.dot(&n);
     mt -= w_bend * (c.c_kr * dt);
