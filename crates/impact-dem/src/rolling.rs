@@ -1,16 +1,16 @@
 //! Rolling resistance (the bending part of PFC's `rrlinear` model): at every touching linear
 //! sphere-sphere and sphere-wall contact a moment resists the relative rolling of the two
 //! surfaces, an incremental spring of stiffness `k_r = ks R*^2` capped at `mu_r R* Fn`, with an
-//! optional dashpot below the cap, never carrying the total past it (Ai, Chen, Rotter and Ooi 2011, "Assessment of rolling
-//! resistance models in discrete element simulations", Powder Technology 206: without it the
-//! spring alone keeps a pack at rest oscillating).
+//! optional dashpot below the cap that never carries the total past it (Ai, Chen, Rotter and
+//! Ooi 2011, "Assessment of rolling resistance models in discrete element simulations",
+//! Powder Technology 206: without it the spring alone keeps a pack at rest oscillating).
 //!
 //! Why a stage of its own: sphere clumps roll where angular grains would interlock, so a pack
 //! of a few spheres a grain creeps under gravity at the paper's stiffness (docs/grains.md);
 //! rolling resistance is the physical effect that stands in for the lost angularity. It reads
 //! only positions, spins and the pair list, so it runs after the contact forces (per pair in
-//! parallel, the moments added in pair order), and costs nothing when no law has it. Bonded pairs (intact or
-//! broken) and mesh walls do not get it.
+//! parallel, the moments added in pair order), and costs nothing when no law has it. Bonded
+//! pairs (intact or broken) and mesh walls do not get it.
 
 use rayon::prelude::*;
 
@@ -35,14 +35,14 @@ pub(crate) fn rolling_moment(c: &ContactConsts, n: Vec3, w_rel: Vec3, fn_spring:
     let lim = c.c_mr * fn_spring.max(0.0);
     let m2 = mt.dot(&mt);
     let (mut slip, mut dash) = (0.0, 0.0);
-    let mut applied = mt;
+    // The dashpot's part of the moment (zero at the cap).
+    let mut damper = Vec3::zeros();
     if m2 > lim * lim {
         let m_new = if m2 > 0.0 { mt * (lim / m2.sqrt()) } else { mt };
         // As eq. 14 for the shear spring: the mean moment times the slip part of the
         // rotation, (M_new - M_trial) / k_r.
         slip = -0.5 * (m_old + m_new).dot(&(m_new - mt)) / c.c_kr;
         mt = m_new;
-        applied = mt;
     } else if c.c_gr > 0.0 {
         // The dashpot only below the cap (Ai et al. 2011, type C with f = 0), and at most the
         // room the spring leaves below it, so the contact never carries more than the cap
@@ -50,11 +50,11 @@ pub(crate) fn rolling_moment(c: &ContactConsts, n: Vec3, w_rel: Vec3, fn_spring:
         let room = lim - m2.sqrt();
         let w2 = w_bend.dot(&w_bend);
         let gain = if c.c_gr * c.c_gr * w2 > room * room { room / w2.sqrt() } else { c.c_gr };
-        applied = mt - w_bend * gain;
+        damper = -w_bend * gain;
         dash = gain * w2 * dt;
     }
     *m = mt;
-    RollingOut { moment: applied, slip, dash, strain: 0.5 * mt.dot(&mt) / c.c_kr }
+    RollingOut { moment: mt + damper, slip, dash, strain: 0.5 * mt.dot(&mt) / c.c_kr }
 }
 
 /// One contact's rolling result.
