@@ -760,8 +760,8 @@ impl<'a> Compaction<'a> {
         Ok(())
     }
 
-    /// Back to the material's stiffness, doubling it every `ramp_steps` steps (in eight factors) so the overlaps
-    /// shrink without a jolt, and rest to `ratio` with the rest dashpot; then, unless it is
+    /// Back to the material's stiffness, doubling it every `ramp_steps` steps (in eight
+    /// factors) so the overlaps shrink without a jolt, and rest to `ratio` with the rest dashpot; then, unless it is
     /// kept, the dashpot is removed and the rest checked under the material's own law (a
     /// dashpot carries no force at rest, so this takes a few checks).
     fn stiffen(&mut self) -> Result<(), GrainError> {
