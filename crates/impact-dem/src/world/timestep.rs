@@ -106,7 +106,10 @@ impl World {
     ///   `sqrt(I_min / sum (kn d^2 + ks (d + r)^2))` for one contact of its own material on
     ///   each member (d: member centre to body centre), the worst levers a first touch can
     ///   have;
-    /// - deformable walls' vertices against their contacts.
+    /// - deformable walls' vertices against their contacts;
+    /// - a rolling spring (`k_r`, rolling resistance) on a free sphere's rotation or a body's
+    ///   two bending axes at that contact (the first-touch bound leaves it out: it is below the
+    ///   shear springs' `ks (d + r)^2` there).
     ///
     /// The sphere reported for a body is its first member.
     pub fn critical_timestep(&self) -> (f64, usize) {
