@@ -95,13 +95,7 @@ pub fn place_grain(session: &mut Session, grain: &NewGrain) -> Result<GrainId, R
         }
         GrainKind::Bonded { bond, gap } => {
             let cluster = template.bonded(scale, density, gap).map_err(grain_error)?;
-            for (c, &r) in cluster.centres.iter().zip(&cluster.radii) {
-                let i = w.add_sphere(grain.at + grain.rotation * c, r, grain.material).map_err(engine_error)?;
-                w.set_sphere_density(i, cluster.member_density).map_err(engine_error)?;
-            }
-            for &[a, b] in &cluster.bonds {
-                w.add_bond(first + a as usize, first + b as usize, bond, id.0).map_err(engine_error)?;
-            }
+            add_cluster(w, &cluster, (grain.at, grain.rotation), (grain.material, bond), id.0)?;
             (None, cluster.bonds.len(), template.mass_properties(scale, density).mass)
         }
     };
@@ -116,6 +110,27 @@ pub fn place_grain(session: &mut Session, grain: &NewGrain) -> Result<GrainId, R
         mass,
     });
     Ok(id)
+}
+
+/// Adds `cluster` to the world at `at` [m] turned by `rotation`: its members as free spheres
+/// of `material` at the cluster's member density, its bonded pairs joined by `bond` and
+/// numbered as grain `grain` (in `/bonds/breaks`).
+pub(super) fn add_cluster(
+    w: &mut impact_dem::World,
+    cluster: &impact_grains::BondedClusterTemplate,
+    (at, rotation): (Vec3, UnitQuaternion<f64>),
+    (material, bond): (MaterialId, impact_dem::BondParamsId),
+    grain: u32,
+) -> Result<(), RuntimeError> {
+    let first = w.sphere_count();
+    for (c, &r) in cluster.centres.iter().zip(&cluster.radii) {
+        let i = w.add_sphere(at + rotation * c, r, material).map_err(engine_error)?;
+        w.set_sphere_density(i, cluster.member_density).map_err(engine_error)?;
+    }
+    for &[a, b] in &cluster.bonds {
+        w.add_bond(first + a as usize, first + b as usize, bond, grain).map_err(engine_error)?;
+    }
+    Ok(())
 }
 
 fn template<'a>(templates: &'a BTreeMap<String, GrainTemplate>, name: &str) -> Result<&'a GrainTemplate, RuntimeError> {

@@ -3,7 +3,7 @@
 //! (`impact_grains::compact`), with the functions `sample.void_ratio`, `sample.passing`,
 //! `sample.grains`, `sample.solid_volume` and `sample.inside`.
 
-use super::grain::{Grain, GrainKind, NewGrain, place_grain};
+use super::grain::{Grain, GrainKind, NewGrain, add_cluster, place_grain};
 use super::{engine_error, v3};
 use crate::session::Session;
 use impact_dem::trimesh::TriMesh;
@@ -430,13 +430,7 @@ fn place_cluster(
     let id = it.host.grains.len() as u32;
     let w = &mut it.host.world;
     let first = w.sphere_count();
-    for (c, &r) in cluster.centres.iter().zip(&cluster.radii) {
-        let i = w.add_sphere(p.base + g.position + g.orientation * c, r, p.material).map_err(engine_error)?;
-        w.set_sphere_density(i, cluster.member_density).map_err(engine_error)?;
-    }
-    for &[a, b] in &cluster.bonds {
-        w.add_bond(first + a as usize, first + b as usize, bond, id).map_err(engine_error)?;
-    }
+    add_cluster(w, &cluster, (p.base + g.position, g.orientation), (p.material, bond), id)?;
     let spheres = first..w.sphere_count();
     it.host.grains.push(Grain {
         template: format!("sample template {}", g.template + 1),
