@@ -98,7 +98,7 @@ fn save_needs_a_sample() {
 fn the_bundled_sample_files_load() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples");
     let mut found = 0;
-    for (file, grains) in [("quick/coupled_sample.h5", 89.0), ("paper/paper_sample.h5", 0.0)] {
+    for (file, grains) in [("quick/coupled_sample.h5", 89.0), ("paper/paper_sample.h5", 797.0)] {
         let path = root.join(file);
         if !path.exists() && grains == 0.0 {
             continue; // not made yet (see examples/paper/make_sample.impact)
@@ -119,6 +119,10 @@ fn the_bundled_sample_files_load() {
         assert_eq!(n as usize, rec.grains.len());
         // The session measures the void ratio from the placed spheres as the generation did.
         assert!((e - rec.void_ratio).abs() < 1e-5, "{file}: e {e} in the session, {} in the file", rec.void_ratio);
+        if file.starts_with("paper") {
+            // The paper's sample (issue 4): e 0.74 +- 0.02 at rest to 1e-5.
+            assert!((e - 0.74).abs() < 0.02 && rec.ratio < 1e-5, "{file}: e {e}, ratio {}", rec.ratio);
+        }
     }
     assert!(found >= 1);
 }

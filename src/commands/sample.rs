@@ -89,6 +89,9 @@ pub(super) fn register(r: &mut Registry<Session>) {
             ArgSpec::flag("trace", "print each stage's end and every 20,000 steps of a rest (ratio, void ratio, energies) to standard error"),
             ArgSpec::key("safety", ArgKind::Number(Dim::NONE), "time step of the private world, fraction of critical").default("0.3"),
             ArgSpec::key("max_steps", ArgKind::Integer, "step budget of the whole compaction").default("3000000"),
+            ArgSpec::key("shake_cycles", ArgKind::Integer, "cycles of vertical shaking of the mould after the last rest at the scaled stiffness (small grains wedged by the soft overlaps fall through while the steps are long); 0 = none").default("0"),
+            ArgSpec::key("shake_amplitude", ArgKind::Number(Dim::NONE), "peak acceleration of the shaking, a fraction of gravity").default("1"),
+            ArgSpec::key("shake_frequency", ArgKind::Number(Dim::FREQUENCY), "frequency of the shaking").default("25 Hz"),
             ArgSpec::key("ramp_steps", ArgKind::Integer, "steps each doubling of the stiffness takes on the way back from `stiffness_scale` (in eight factors 2^(1/8))").default("1000"),
         ],
         run: generate,
@@ -266,6 +269,13 @@ fn spec(it: &Interp, a: &Args, material: impact_dem::MaterialId) -> Result<Sampl
     spec.safety = a.f64("safety");
     spec.max_steps = u64::try_from(a.int("max_steps")).unwrap_or(0);
     spec.ramp_steps = u64::try_from(a.int("ramp_steps")).unwrap_or(0);
+    spec.shake_cycles = u64::try_from(a.int("shake_cycles")).map_err(|_| {
+        RuntimeError::new("impact::arg::range", format!("shake_cycles {}: a number of cycles is >= 0", a.int("shake_cycles")))
+            .at(a.span("shake_cycles"))
+            .with_help("0 = no shaking; 25 cycles at 25 Hz shake the mould for one second")
+    })?;
+    spec.shake_amplitude = a.f64("shake_amplitude");
+    spec.shake_frequency = a.f64("shake_frequency");
     Ok(spec)
 }
 

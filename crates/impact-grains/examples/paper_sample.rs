@@ -4,6 +4,7 @@
 //! [radius_mm height_mm [spheres]]` from the workspace root. Environment overrides for
 //! experiments: `STIFFNESS_SCALE`, `DENSITY_SCALE`, `REST_DAMPING`, `STAGE_DAMPING`, `KN` (ks = kn / 2) [N/m],
 //! `SEED`, `CALM` (1 = kinetic damping in the rests), `PRESS_SPEED` (largest platen speed) [m/s],
+//! `SHAKE_CYCLES`, `SHAKE_AMPLITUDE` (fraction of g), `SHAKE_FREQUENCY` [Hz],
 //! `ROLLING` (rolling friction mu_r of the grains and walls) [-], `ROLLING_DAMPING` [-], `RAMP_STEPS` (steps a doubling of the stiffness takes),
 //! `GRADING=coarse` (26.5/37.5/53 mm passing 2/25/90 %, inside AS 2758.7 near its coarse edge). Each stage is traced on stderr.
 
@@ -53,6 +54,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         spec.ramp_steps = v as u64;
     }
     spec.calm = env_f64("CALM").is_some_and(|v| v > 0.0);
+    if let Some(v) = env_f64("SHAKE_CYCLES") {
+        spec.shake_cycles = v as u64;
+    }
+    if let Some(v) = env_f64("SHAKE_AMPLITUDE") {
+        spec.shake_amplitude = v;
+    }
+    if let Some(v) = env_f64("SHAKE_FREQUENCY") {
+        spec.shake_frequency = v;
+    }
     if let Some(v) = env_f64("PRESS_SPEED") {
         spec.platen_speed = v;
     }

@@ -22,6 +22,7 @@
 //! 4. lift the platen off, rest under gravity between floor and wall alone, to `ratio` (at
 //!    most `stage_steps`); while the sample then stands above the target, the platen aims
 //!    lower by the excess and stages 2-4 run again (at most `PRESS_ROUNDS` rounds);
+//!    then, with `shake_cycles`, the mould is shaken vertically and the pack rests again;
 //! 5. restore the true stiffness (when `stiffness_scale` < 1, doubling it every `ramp_steps`)
 //!    and rest to `ratio`;
 //! 6. restore the true inertia and, unless it is kept, remove the rest dashpot, and check the
@@ -83,6 +84,18 @@ pub struct SampleSpec {
     pub ramp_steps: u64,
     /// Step budget of all stages together [-].
     pub max_steps: u64,
+    /// Cycles of vertical shaking after the last rest at the scaled stiffness, before the
+    /// stiffness is restored (0 = none) [-]: the mould moves up and down, which in its frame
+    /// is gravity `g (1 + shake_amplitude sin(2 pi shake_frequency t))`. Soft contacts wedge
+    /// small grains in throats that open when the overlaps shrink, and they then percolate
+    /// at the paper's stiffness for a million steps (docs/grains.md); shaken while the
+    /// steps are long, they fall through first.
+    pub shake_cycles: u64,
+    /// Peak acceleration of the shaking, as a fraction of gravity [-] (1 = the grains weigh
+    /// nothing at the bottom of each cycle).
+    pub shake_amplitude: f64,
+    /// Frequency of the shaking [Hz].
+    pub shake_frequency: f64,
     /// Trial drop points per grain in the deposition [-].
     pub candidates: usize,
     /// Time step as a fraction of the critical step [-].
@@ -144,6 +157,9 @@ impl SampleSpec {
             stage_steps: 100_000,
             ramp_steps: 1000,
             max_steps: 2_000_000,
+            shake_cycles: 0,
+            shake_amplitude: 1.0,
+            shake_frequency: 25.0,
             candidates: 16,
             safety: 0.3,
             rest_damping: 0.5,
@@ -169,6 +185,15 @@ impl SampleSpec {
             });
         }
         positive("settling ratio", self.settle_ratio)?;
+        if self.shake_cycles > 0 {
+            positive("shaking frequency", self.shake_frequency)?;
+            if !(self.shake_amplitude.is_finite() && self.shake_amplitude >= 0.0) {
+                return Err(GrainError::Invalid {
+                    what: "shaking amplitude",
+                    message: format!("must be a fraction of gravity >= 0, got {}", self.shake_amplitude),
+                });
+            }
+        }
         positive("rest ratio", self.ratio)?;
         if self.ramp_steps < RAMP_PIECES {
             return Err(GrainError::Invalid {
@@ -227,6 +252,8 @@ pub struct StageSteps {
     pub hold: u64,
     /// Platen lifted off, rest under gravity [-].
     pub release: u64,
+    /// Shaking and the rest after it (`SampleSpec::shake_cycles`) [-].
+    pub shake: u64,
     /// Rest with the true contact stiffness (ramp included) [-].
     pub rest: u64,
     /// Rest check under the material's own law once the rest dashpot is removed [-].
@@ -389,6 +416,9 @@ pub fn generate_sample(
         }
         c.aim -= top_of(&c.world) - c.target_height;
         c.press()?;
+    }
+    if spec.shake_cycles > 0 {
+        c.shake()?;
     }
     c.stiffen()?;
     c.finish(templates, packing.grains, loose_void_ratio, pressed_void_ratio, curve)
@@ -757,6 +787,28 @@ impl<'a> Compaction<'a> {
         // To the final ratio already: at a scaled stiffness the steps are longer, and the
         // stiffness ramp then starts from a pack at rest.
         self.steps.release += self.solve(self.spec.ratio, self.spec.stage_steps, false, "rest after lifting the platen")?;
+        Ok(())
+    }
+
+    /// Shake the mould vertically (`SampleSpec::shake_cycles`; gravity modulated in the
+    /// mould's frame, updated every `CONTROL_INTERVAL` steps), then rest to `ratio`.
+    fn shake(&mut self) -> Result<(), GrainError> {
+        let before = self.used;
+        let (g, dt) = (self.spec.gravity, self.world.dt());
+        let omega = 2.0 * std::f64::consts::PI * self.spec.shake_frequency;
+        let total = (self.spec.shake_cycles as f64 / self.spec.shake_frequency / dt).ceil() as u64;
+        let mut k = 0;
+        while k < total {
+            let t = (k as f64 + 0.5 * CONTROL_INTERVAL as f64) * dt;
+            let gz = g * (1.0 + self.spec.shake_amplitude * (omega * t).sin());
+            self.world.set_gravity(Vec3::new(0.0, 0.0, -gz));
+            let n = CONTROL_INTERVAL.min(total - k).min(self.budget("shaking")?);
+            self.world.cycle(n)?;
+            (self.used, k) = (self.used + n, k + n);
+        }
+        self.world.set_gravity(Vec3::new(0.0, 0.0, -g));
+        self.trace("shaken", 0, self.world.unbalanced_ratio());
+        self.steps.shake = self.used - before + self.solve(self.spec.ratio, self.spec.stage_steps, false, "rest after shaking")?;
         Ok(())
     }
 

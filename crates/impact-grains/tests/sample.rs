@@ -111,6 +111,32 @@ fn reduced_sample_rests_with_kinetic_damping() {
     reduced_sample_at_the_paper_stiffness(true);
 }
 
+/// Shaking the mould at the scaled stiffness (`shake_cycles`, a numerical device of the rest
+/// like `calm`): in the mould's frame gravity runs between 0 and 2 g at amplitude 1. The
+/// shaken sample must still meet the targets (e 0.74 +- 0.02, ratio below 1e-5, inside AS
+/// 2758.7) with the shaking's steps counted. Measured here (seed 7, 55 grains): the rest at the
+/// true stiffness took 8,685 steps shaken against 13,005 unshaken, at e 0.7443 against 0.7424
+/// (one grain's rise moves e by about 0.003 in this mould, so no compaction is asserted).
+#[test]
+fn a_sample_shaken_before_the_stiffness_is_restored_meets_the_targets() {
+    let templates = templates(8);
+    let env = Envelope::as2758_7();
+    let spec = SampleSpec { stiffness_scale: 0.1, ..SampleSpec::new(0.075, 0.1, 0.74, ballast(), 7) };
+    let still = generate_sample(&templates, &env.mid_curve(0.019), &spec).unwrap();
+    let shaken_spec = SampleSpec { shake_cycles: 10, shake_amplitude: 1.0, shake_frequency: 25.0, ..spec };
+    let shaken = generate_sample(&templates, &env.mid_curve(0.019), &shaken_spec).unwrap();
+    print(&still);
+    print(&shaken);
+    assert_eq!(still.steps.shake, 0);
+    assert!(shaken.steps.shake > 0);
+    assert!((shaken.void_ratio - 0.74).abs() < 0.02 && shaken.ratio < 1e-5, "e {}, ratio {}", shaken.void_ratio, shaken.ratio);
+    assert!(env.check(&shaken.passing).inside());
+    // The shaking comes after the press rounds: those are the same steps.
+    assert_eq!((shaken.steps.press, shaken.steps.hold, shaken.steps.release), (still.steps.press, still.steps.hold, still.steps.release));
+    let bad = SampleSpec { shake_frequency: 0.0, ..shaken_spec };
+    assert!(generate_sample(&templates, &env.mid_curve(0.019), &bad).is_err());
+}
+
 /// Same seed, same sample, bit for bit, with 1 and 2 threads (a looser run: final ratio
 /// 3e-2); another seed gives another sample.
 #[test]
