@@ -157,7 +157,13 @@ pub fn command_reference_markdown() -> String {
                 (None, true) => "required".into(),
                 (None, false) => "optional".into(),
             };
-            let _ = writeln!(s, "| {} — {} | {form} | {} | {default} |", a.name, a.doc, a.kind.describe().replace('|', "\\|"));
+            let _ = writeln!(
+                s,
+                "| {} — {} | {form} | {} | {default} |",
+                a.name,
+                a.doc,
+                a.kind.describe().replace('|', "\\|")
+            );
         }
     }
     s.push_str("\n## Functions\n\n| function | returns | meaning |\n|---|---|---|\n");

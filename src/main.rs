@@ -138,12 +138,14 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Command::Bench { which: Bench::Settle { packing, steps, threads, model } } => bench_settle(packing, steps, threads, model),
+        Command::Bench { which: Bench::Settle { packing, steps, threads, model } } => {
+            bench_settle(packing, steps, threads, model)
+        }
     }
 }
 
 fn bench_settle(packing: PathBuf, steps: u64, threads: usize, model: Model) -> ExitCode {
-    use impact_dem::bench::{run_settle, BenchModel, BenchOptions};
+    use impact_dem::bench::{BenchModel, BenchOptions, run_settle};
     let model = match model {
         Model::Hertz => BenchModel::Hertz,
         Model::Linear => BenchModel::Linear,
@@ -152,7 +154,10 @@ fn bench_settle(packing: PathBuf, steps: u64, threads: usize, model: Model) -> E
     let path = packing.display().to_string();
     match app::with_pool(Some(threads), || run_settle(&path, &opts)) {
         Ok(Ok(r)) => {
-            println!("impact bench settle: {} spheres, {} steps, {} thread(s), {model:?} contacts", r.spheres, r.steps, r.threads);
+            println!(
+                "impact bench settle: {} spheres, {} steps, {} thread(s), {model:?} contacts",
+                r.spheres, r.steps, r.threads
+            );
             println!("wall time: {:.3} s", r.wall_time);
             println!("sphere-sphere contacts: {}", r.pair_contacts);
             println!("sphere-wall contacts: {}", r.wall_contacts);

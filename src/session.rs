@@ -118,8 +118,7 @@ impl Session {
             } else {
                 format!("known materials: {}", known.join(", "))
             };
-            RuntimeError::new("impact::engine::unknown_material", format!("no material named `{name}`"))
-                .with_help(help)
+            RuntimeError::new("impact::engine::unknown_material", format!("no material named `{name}`")).with_help(help)
         })
     }
 

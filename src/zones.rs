@@ -36,8 +36,8 @@
 
 use crate::session::Session;
 use impact_continuum::{
-    ContinuumError, ContinuumModel, CouplingSurface, LinearElastic, Membrane, MohrCoulomb, Rayleigh, Support, Vec3, ZoneDamping,
-    ZoneMaterial,
+    ContinuumError, ContinuumModel, CouplingSurface, LinearElastic, Membrane, MohrCoulomb, Rayleigh, Support, Vec3,
+    ZoneDamping, ZoneMaterial,
 };
 use impact_dem::{MaterialId, SolveOutcome, WallId, World};
 use impact_lang::RuntimeError;
@@ -317,7 +317,11 @@ impl Zones {
             if [g.x, g.y, g.z] != b.gravity {
                 return Err(RuntimeError::new(
                     "impact::zone::gravity_changed",
-                    format!("gravity is now {:?} m/s^2 but the zones were built with {:?} m/s^2", [g.x, g.y, g.z], b.gravity),
+                    format!(
+                        "gravity is now {:?} m/s^2 but the zones were built with {:?} m/s^2",
+                        [g.x, g.y, g.z],
+                        b.gravity
+                    ),
                 )
                 .with_help("give `gravity` before `zone cylinder` / `zone box`"));
             }
@@ -393,13 +397,19 @@ impl Zones {
     /// Glues a new deformable wall of DEM material `material` to face set `set` of the zone
     /// model (its quads split along their 0-2 diagonal), and returns the wall. The vertices
     /// carry their gridpoints' masses, so the DEM's critical step covers them too.
-    pub fn couple_face_set(&mut self, world: &mut World, set: &str, material: MaterialId) -> Result<WallId, RuntimeError> {
+    pub fn couple_face_set(
+        &mut self,
+        world: &mut World,
+        set: &str,
+        material: MaterialId,
+    ) -> Result<WallId, RuntimeError> {
         let surface = CoupledSurface::ZoneFaces(set.to_string());
         self.refuse_twice(&surface)?;
         let b = self.body()?;
         let mesh = b.model.face_set_surface(set).map_err(zone_error)?;
         let x: Vec<Vec3> = mesh.nodes.iter().map(|&n| b.model.positions()[n as usize]).collect();
-        let wall = world.add_deformable_wall(x.clone(), mesh.triangles, material).map_err(crate::commands::engine_error)?;
+        let wall =
+            world.add_deformable_wall(x.clone(), mesh.triangles, material).map_err(crate::commands::engine_error)?;
         let masses: Vec<f64> = mesh.nodes.iter().map(|&n| b.model.masses()[n as usize]).collect();
         self.couplings.push(Coupling::new(wall, surface, mesh.nodes, masses, x));
         self.give_masses(world)?;
@@ -412,7 +422,9 @@ impl Zones {
         let m = &self.membrane()?.membrane;
         let x = m.positions().to_vec();
         let nodes = (0..x.len() as u32).collect();
-        let wall = world.add_deformable_wall(x.clone(), m.triangles().to_vec(), material).map_err(crate::commands::engine_error)?;
+        let wall = world
+            .add_deformable_wall(x.clone(), m.triangles().to_vec(), material)
+            .map_err(crate::commands::engine_error)?;
         self.couplings.push(Coupling::new(wall, CoupledSurface::Membrane, nodes, m.masses().to_vec(), x));
         self.give_masses(world)?;
         Ok(wall)
@@ -479,7 +491,9 @@ impl Zones {
                         b.model.add_force(n as usize, *f).map_err(zone_error)?;
                     }
                     CoupledSurface::Membrane => {
-                        let m = membrane.as_mut().ok_or_else(|| RuntimeError::new("impact::zone::no_membrane", "there is no membrane"))?;
+                        let m = membrane
+                            .as_mut()
+                            .ok_or_else(|| RuntimeError::new("impact::zone::no_membrane", "there is no membrane"))?;
                         m.membrane.add_node_force(n as usize, *f).map_err(zone_error)?;
                     }
                 }
@@ -581,8 +595,9 @@ impl Zones {
     /// The membrane, or an error saying how to build one.
     pub fn membrane(&self) -> Result<&MembraneBody, RuntimeError> {
         self.membrane.as_ref().ok_or_else(|| {
-            RuntimeError::new("impact::zone::no_membrane", "there is no membrane yet")
-                .with_help("build one with `membrane radius ... height ... thickness ... young ... poisson ... density ...`")
+            RuntimeError::new("impact::zone::no_membrane", "there is no membrane yet").with_help(
+                "build one with `membrane radius ... height ... thickness ... young ... poisson ... density ...`",
+            )
         })
     }
 }
@@ -619,29 +634,39 @@ pub fn no_zones() -> RuntimeError {
 /// A continuum failure as a script runtime error with a stable code and a help line.
 pub fn zone_error(e: ContinuumError) -> RuntimeError {
     let (code, help) = match &e {
-        ContinuumError::InvalidMaterial { .. } => ("impact::zone::material", "check the material's parameters and their ranges"),
+        ContinuumError::InvalidMaterial { .. } => {
+            ("impact::zone::material", "check the material's parameters and their ranges")
+        }
         ContinuumError::InvalidMesh(_) => ("impact::zone::mesh", "check the mesh sizes and resolutions"),
         ContinuumError::InvertedZone { .. } => (
             "impact::zone::inverted",
             "a zone turned inside out: lower the load or the time step, or use `large_strain`",
         ),
         ContinuumError::UnstableStep { .. } => ("impact::zone::timestep", "the step must not exceed `zone.dt`"),
-        ContinuumError::NonFinite { .. } => (
-            "impact::zone::non_finite",
-            "the continuum went unstable: check moduli, densities and loads",
+        ContinuumError::NonFinite { .. } => {
+            ("impact::zone::non_finite", "the continuum went unstable: check moduli, densities and loads")
+        }
+        ContinuumError::UnknownFaceSet(_) => (
+            "impact::zone::unknown_set",
+            "face sets: bottom, top, side, side_LAYER, top_LAYER, interface_A_B (cylinder); xmin .. zmax (box)",
         ),
-        ContinuumError::UnknownFaceSet(_) => ("impact::zone::unknown_set", "face sets: bottom, top, side, side_LAYER, top_LAYER, interface_A_B (cylinder); xmin .. zmax (box)"),
         ContinuumError::UnknownMaterial { .. }
         | ContinuumError::UnknownNode { .. }
         | ContinuumError::UnknownZone { .. }
         | ContinuumError::UnknownFacet { .. }
-        | ContinuumError::PointOutsideFacet { .. } => ("impact::zone::internal", "this is a bug in the zone glue; please report it"),
+        | ContinuumError::PointOutsideFacet { .. } => {
+            ("impact::zone::internal", "this is a bug in the zone glue; please report it")
+        }
     };
     RuntimeError::new(code, e.to_string()).with_help(help)
 }
 
 /// Current positions of the gridpoints a coupling follows [m].
-fn surface_positions<'a>(c: &Coupling, body: &'a Option<ZoneBody>, membrane: &'a Option<MembraneBody>) -> Result<&'a [Vec3], RuntimeError> {
+fn surface_positions<'a>(
+    c: &Coupling,
+    body: &'a Option<ZoneBody>,
+    membrane: &'a Option<MembraneBody>,
+) -> Result<&'a [Vec3], RuntimeError> {
     Ok(match &c.surface {
         CoupledSurface::ZoneFaces(_) => body.as_ref().ok_or_else(no_zones)?.model.positions(),
         CoupledSurface::Membrane => membrane.as_ref().map(|m| m.membrane.positions()).unwrap_or(&[]),

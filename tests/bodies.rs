@@ -13,9 +13,7 @@ fn run(tag: &str, files: &[(&str, &str)]) -> Result<String, String> {
 /// Numbers printed after `label` on its line.
 fn numbers(out: &str, label: &str) -> Vec<f64> {
     let line = out.lines().find(|l| l.contains(label)).unwrap_or_else(|| panic!("no `{label}` in {out}"));
-    line.split(|c: char| !(c.is_ascii_digit() || "+-.e".contains(c)))
-        .filter_map(|t| t.parse().ok())
-        .collect()
+    line.split(|c: char| !(c.is_ascii_digit() || "+-.e".contains(c))).filter_map(|t| t.parse().ok()).collect()
 }
 
 const FLOOR_OBJ: &str = "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nf 1 2 3\nf 1 3 4\n";
@@ -41,7 +39,8 @@ print "rest", z(body.pos("c")), norm(body.vel("c")), norm(body.spin("c"))
     // Union of two r = 10 mm spheres 12 mm apart: 2 V_sphere - V_lens, lens of two caps of
     // height h = r - d/2 = 4 mm, V_cap = pi h^2 (3r - h) / 3.
     let (r, h) = (0.01f64, 0.004f64);
-    let v = 2.0 * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3) - 2.0 * std::f64::consts::PI * h * h * (3.0 * r - h) / 3.0;
+    let v =
+        2.0 * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3) - 2.0 * std::f64::consts::PI * h * h * (3.0 * r - h) / 3.0;
     let weight = 2500.0 * v * 9.81;
     assert!((floor - weight).abs() < 1e-3 * weight, "floor {floor} N vs weight {weight} N\n{out}");
     let rest = numbers(&out, "rest");
@@ -89,7 +88,10 @@ fn body_command_errors_have_codes_and_help() {
     assert!(e.contains("needs a `material`"), "{e}");
     let e = run(
         "badclump",
-        &[("main.impact", &format!("{mat}clump create centres [(0, 0, 0) m] radii [1 mm, 2 mm] position (0, 0, 0) m material m\n"))],
+        &[(
+            "main.impact",
+            &format!("{mat}clump create centres [(0, 0, 0) m] radii [1 mm, 2 mm] position (0, 0, 0) m material m\n"),
+        )],
     )
     .unwrap_err();
     assert!(e.contains("impact::engine::parameter"), "{e}");

@@ -26,7 +26,9 @@ fn version_names_the_program() {
 fn commands_lists_the_engine_vocabulary() {
     let out = impact().arg("commands").output().unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
-    for word in ["ball generate box", "wall plane", "cycle", "solve", "history", "material", "mech.time", "energy.kinetic"] {
+    for word in
+        ["ball generate box", "wall plane", "cycle", "solve", "history", "material", "mech.time", "energy.kinetic"]
+    {
         assert!(text.contains(word), "`impact commands` lacks {word}");
     }
 }
@@ -72,7 +74,11 @@ fn a_run_that_fails_midway_keeps_what_it_recorded() {
 
 #[test]
 fn a_missing_script_is_an_error_not_a_panic() {
-    let out = impact().args(["run", "/nonexistent/x.impact", "-o"]).arg(std::env::temp_dir().join("never.h5")).output().unwrap();
+    let out = impact()
+        .args(["run", "/nonexistent/x.impact", "-o"])
+        .arg(std::env::temp_dir().join("never.h5"))
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("x.impact"), "{err}");

@@ -42,7 +42,9 @@ fn a_cylinder_without_layers_says_to_declare_them() {
 fn a_bad_support_name_lists_the_supports() {
     let r = failure(
         "bad_support",
-        &format!("{MAT}zone box from (0 m, 0 m, 0 m) to (1 m, 1 m, 1 m) size (1, 1, 1) material rubber\nzone support bottom roller_q\n"),
+        &format!(
+            "{MAT}zone box from (0 m, 0 m, 0 m) to (1 m, 1 m, 1 m) size (1, 1, 1) material rubber\nzone support bottom roller_q\n"
+        ),
     );
     assert!(r.contains("impact::arg::choice") && r.contains("roller_q"), "{r}");
     for s in ["fixed", "roller_x", "roller_z", "normal", "free"] {
@@ -54,7 +56,9 @@ fn a_bad_support_name_lists_the_supports() {
 fn an_unknown_face_set_lists_the_sets() {
     let r = failure(
         "unknown_set",
-        &format!("{MAT}zone box from (0 m, 0 m, 0 m) to (1 m, 1 m, 1 m) size (1, 1, 1) material rubber\nzone support botom fixed\n"),
+        &format!(
+            "{MAT}zone box from (0 m, 0 m, 0 m) to (1 m, 1 m, 1 m) size (1, 1, 1) material rubber\nzone support botom fixed\n"
+        ),
     );
     assert!(r.contains("impact::zone::unknown_set"), "{r}");
     assert!(r.contains("no face set named `botom`"), "{r}");
@@ -73,7 +77,8 @@ fn a_friction_angle_without_its_unit_is_refused() {
 
 #[test]
 fn plastic_parameters_on_an_elastic_material_are_refused() {
-    let r = failure("not_plastic", "zone material m elastic density 950 kg/m^3 young 1 MPa poisson 0.3 cohesion 1 kPa\n");
+    let r =
+        failure("not_plastic", "zone material m elastic density 950 kg/m^3 young 1 MPa poisson 0.3 cohesion 1 kPa\n");
     assert!(r.contains("impact::zone::not_plastic"), "{r}");
 }
 

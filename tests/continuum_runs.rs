@@ -10,7 +10,13 @@ fn run(script: PathBuf, threads: usize) -> (String, Vec<(String, Vec<u64>)>) {
     let k = RUNS.fetch_add(1, Ordering::Relaxed);
     let out = std::env::temp_dir().join(format!("impact-zone-runs-{}-{k}.h5", std::process::id()));
     let capture = Capture::default();
-    let opts = RunOptions { script, output: Some(out.clone()), threads: Some(threads), seed: None, command_line: String::new() };
+    let opts = RunOptions {
+        script,
+        output: Some(out.clone()),
+        threads: Some(threads),
+        seed: None,
+        command_line: String::new(),
+    };
     if let Err(e) = app::run(&opts, Sink::Capture(capture.clone())) {
         let text = match &e {
             app::RunError::Script(s) => s.render_plain(100),

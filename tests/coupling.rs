@@ -8,7 +8,7 @@
 //! distribution of the same resultant); and a ring of grains pushed into a membrane inflates
 //! it with the energy they lose.
 
-use impact::zones::{coupled_step, session_energy, ZoneBody, Zones};
+use impact::zones::{ZoneBody, Zones, coupled_step, session_energy};
 use impact_continuum::{
     ContinuumModel, HexMesh, LinearElastic, Membrane, MembraneMaterial, MembraneSettings, ModelSettings, Support, Vec3,
     ZoneDamping, ZoneMaterial,
@@ -17,7 +17,17 @@ use impact_dem::{Material, MaterialId, ModelKind, World};
 use std::collections::BTreeMap;
 
 /// An elastic box [0, l] x [0, l] x [0, h] of `n` x `n` x `nz` zones [SI].
-fn block(l: f64, h: f64, n: usize, nz: usize, young: f64, nu: f64, density: f64, damping: ZoneDamping, g: f64) -> ZoneBody {
+fn block(
+    l: f64,
+    h: f64,
+    n: usize,
+    nz: usize,
+    young: f64,
+    nu: f64,
+    density: f64,
+    damping: ZoneDamping,
+    g: f64,
+) -> ZoneBody {
     let mesh = HexMesh::boxed(Vec3::zeros(), Vec3::new(l, l, h), [n, n, nz], 0).unwrap();
     let mat = ZoneMaterial::new("layer", density, Box::new(LinearElastic::new(young, nu).unwrap()), damping).unwrap();
     let gravity = [0.0, 0.0, -g];
@@ -106,7 +116,8 @@ fn exchanging_every_few_steps_keeps_momentum_and_balance() {
     println!("every 4: steps {steps}, rebound {vz} m/s, momentum {p:?}, session error {err:e}");
     assert!((p - p0).norm() < 1e-6 * p0.norm(), "momentum {p:?} vs {p0:?}");
     assert!(err.abs() < 1e-3, "session balance error {err} (2 % asked; 6e-6 seen)");
-    let (_, _, vz1, _) = impact(zones_with(block(0.1, 0.04, 4, 2, 5e6, 0.3, 1000.0, ZoneDamping::default(), 0.0)), false, 1.0, 1);
+    let (_, _, vz1, _) =
+        impact(zones_with(block(0.1, 0.04, 4, 2, 5e6, 0.3, 1000.0, ZoneDamping::default(), 0.0)), false, 1.0, 1);
     assert!((vz - vz1).abs() < 0.05, "rebound {vz} m/s vs {vz1} m/s exchanging every step");
     let settled = settle_spheres(4, 2e-5, 20_000);
     assert!((settled.0 - settled.1).abs() < 0.01 * settled.1, "settlement {} m vs {} m", settled.0, settled.1);
@@ -130,11 +141,20 @@ fn a_sphere_hitting_a_free_block_conserves_momentum_and_energy() {
     assert!((supplied - e0).abs() < 1e-3 * e0, "supplied {supplied} J vs the sphere's {e0} J");
     let err = (supplied - held) / supplied;
     let ce = z.energy();
-    println!("session error {err:e}, block ke {} J elastic {} J, coupling work {} J", ce.kinetic, ce.elastic, z.coupling_work());
+    println!(
+        "session error {err:e}, block ke {} J elastic {} J, coupling work {} J",
+        ce.kinetic,
+        ce.elastic,
+        z.coupling_work()
+    );
     assert!(err.abs() < 1e-3, "session balance error {err} (2 % asked; 6e-5 seen)");
     let taken = ce.kinetic + ce.elastic;
     assert!(taken > 0.01 * e0, "the block takes energy: {taken} J");
-    assert!((taken - z.coupling_work()).abs() < 0.02 * taken, "block energy {taken} J vs coupling work {} J", z.coupling_work());
+    assert!(
+        (taken - z.coupling_work()).abs() < 0.02 * taken,
+        "block energy {taken} J vs coupling work {} J",
+        z.coupling_work()
+    );
     assert!((w.energy().work_deformable_walls + z.coupling_work()).abs() < 1e-12 * e0, "the interface work cancels");
 }
 
@@ -197,7 +217,12 @@ fn settle_spheres(k: usize, dt: f64, steps: usize) -> (f64, f64) {
     }
     let wall = w.walls()[0].force;
     assert!((wall.z + weight).abs() < 1e-3 * weight, "the wall carries the spheres' weight: {wall:?} vs {weight} N");
-    println!("k {k}: settlement {:e} m, expected {expected:e} m, zone ratio {:e}, dem ratio {:e}", -su / sa, z.ratio(), w.unbalanced_ratio());
+    println!(
+        "k {k}: settlement {:e} m, expected {expected:e} m, zone ratio {:e}, dem ratio {:e}",
+        -su / sa,
+        z.ratio(),
+        w.unbalanced_ratio()
+    );
     (-su / sa, expected)
 }
 
@@ -239,7 +264,8 @@ fn grains_pushing_on_the_membrane_inflate_it() {
     let radial = |z: &Zones| {
         let m = &z.membrane.as_ref().unwrap().membrane;
         let rho = |p: &Vec3| p.x.hypot(p.y);
-        m.positions().iter().zip(m.reference_positions()).map(|(x, x0)| rho(x) - rho(x0)).sum::<f64>() / m.node_count() as f64
+        m.positions().iter().zip(m.reference_positions()).map(|(x, x0)| rho(x) - rho(x0)).sum::<f64>()
+            / m.node_count() as f64
     };
     let ke0 = 0.5 * w.masses().iter().sum::<f64>() * 0.25;
     let mut peak: f64 = 0.0;
@@ -254,5 +280,3 @@ fn grains_pushing_on_the_membrane_inflate_it() {
     assert!(z.coupling_work() > 0.1 * ke0, "the grains do work on the membrane: {} J", z.coupling_work());
     assert!(err.abs() < 1e-3, "session balance error {err} (2 % asked; 1e-5 seen)");
 }
-
-

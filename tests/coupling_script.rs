@@ -42,7 +42,10 @@ zone box from (0 m, 0 m, 0 m) to (100 mm, 100 mm, 40 mm) size (4, 4, 2) material
 
 #[test]
 fn coupling_a_face_set_twice_is_refused() {
-    let r = failure("twice", &format!("{SETUP}zone couple face top material steel\nzone couple face top material steel name again\n"));
+    let r = failure(
+        "twice",
+        &format!("{SETUP}zone couple face top material steel\nzone couple face top material steel name again\n"),
+    );
     assert!(r.contains("impact::zone::coupled_twice"), "{r}");
     assert!(r.contains("face set `top` is already coupled"), "{r}");
 }
@@ -69,7 +72,10 @@ fn coupling_before_zones_or_membrane_says_how_to_build_them() {
 
 #[test]
 fn a_coupled_wall_cannot_be_given_a_velocity() {
-    let r = failure("wall_move", &format!("{SETUP}zone couple face top material steel\nwall move zone_top velocity (0, 0, 1) m/s\n"));
+    let r = failure(
+        "wall_move",
+        &format!("{SETUP}zone couple face top material steel\nwall move zone_top velocity (0, 0, 1) m/s\n"),
+    );
     assert!(r.contains("impact::engine::parameter") && r.contains("deformable"), "{r}");
 }
 

@@ -25,7 +25,11 @@ fn run(threads: usize, seed: Option<u64>) -> Vec<(String, Vec<u64>)> {
 #[test]
 fn results_do_not_depend_on_the_thread_count() {
     let one = run(1, None);
-    assert!(one.iter().any(|(k, v)| k.contains("histories/ke/value") && v.len() > 10), "{:?}", one.iter().map(|x| &x.0).collect::<Vec<_>>());
+    assert!(
+        one.iter().any(|(k, v)| k.contains("histories/ke/value") && v.len() > 10),
+        "{:?}",
+        one.iter().map(|x| &x.0).collect::<Vec<_>>()
+    );
     assert_eq!(one, run(2, None), "2 threads differ from 1");
     assert_eq!(one, run(4, None), "4 threads differ from 1");
 }

@@ -49,9 +49,7 @@ const FACE_OBJ: &str = "v -0.2 -0.2 0\nv 0.2 -0.2 0\nv 0.2 0.2 0\nv -0.2 0.2 0\n
 /// Numbers printed after `label` on its line.
 fn numbers(out: &str, label: &str) -> Vec<f64> {
     let line = out.lines().find(|l| l.contains(label)).unwrap_or_else(|| panic!("no `{label}` in {out}"));
-    line.split(|c: char| !(c.is_ascii_digit() || "+-.e".contains(c)))
-        .filter_map(|t| t.parse().ok())
-        .collect()
+    line.split(|c: char| !(c.is_ascii_digit() || "+-.e".contains(c))).filter_map(|t| t.parse().ok()).collect()
 }
 
 fn read(path: &Path, name: &str) -> (Vec<f64>, String) {

@@ -46,11 +46,7 @@ fn magnitude_matches_the_analog_butterworth_curve() {
         let got = measured_gain(&bw, f, fs, 0.2);
         let want = analog_gain(f, fc, 4);
         let rel = (got - want).abs() / want;
-        assert!(
-            rel < 0.01,
-            "f = {f} Hz: |H| = {got:.6}, analog {want:.6}, error {:.3}%",
-            rel * 100.0
-        );
+        assert!(rel < 0.01, "f = {f} Hz: |H| = {got:.6}, analog {want:.6}, error {:.3}%", rel * 100.0);
     }
 }
 
@@ -76,10 +72,7 @@ fn minus_three_db_at_the_cutoff_for_every_order() {
     for order in 1..=6 {
         let bw = Butterworth::lowpass(order, fc, fs).unwrap();
         let db = 20.0 * measured_gain(&bw, fc, fs, 0.2).log10();
-        assert!(
-            (db + 3.0103).abs() < 0.02,
-            "order {order}: {db:.4} dB at the cutoff"
-        );
+        assert!((db + 3.0103).abs() < 0.02, "order {order}: {db:.4} dB at the cutoff");
     }
 }
 
@@ -89,11 +82,7 @@ fn minus_three_db_at_the_cutoff_for_every_order() {
 fn unit_dc_gain() {
     let bw = Butterworth::lowpass(4, 500.0, 20_000.0).unwrap();
     for s in bw.sections() {
-        assert!(
-            (s.dc_gain() - 1.0).abs() < 1e-12,
-            "section DC gain {}",
-            s.dc_gain()
-        );
+        assert!((s.dc_gain() - 1.0).abs() < 1e-12, "section DC gain {}", s.dc_gain());
     }
     let y = bw.filter(&vec![1.0; 4000]);
     assert!((y[3999] - 1.0).abs() < 1e-9, "step settles at {}", y[3999]);
@@ -119,29 +108,19 @@ fn zero_phase_variant_has_no_lag_on_a_symmetric_pulse() {
     let n = 2001;
     let mid = 1000.0;
     let sigma = 40.0; // samples: a pulse of 2 ms, mostly below the cutoff
-    let x: Vec<f64> = (0..n)
-        .map(|i| (-((i as f64 - mid) / sigma).powi(2) / 2.0).exp())
-        .collect();
+    let x: Vec<f64> = (0..n).map(|i| (-((i as f64 - mid) / sigma).powi(2) / 2.0).exp()).collect();
 
     let delay_want = 1.0 / (2.0 * (PI * fc / fs).tan() * (PI / 8.0).sin());
     let causal = bw.filter(&x);
     let delay = centroid(&causal) - centroid(&x);
-    assert!(
-        (delay - delay_want).abs() / delay_want < 0.005,
-        "causal delay {delay:.4} samples, want {delay_want:.4}"
-    );
+    assert!((delay - delay_want).abs() / delay_want < 0.005, "causal delay {delay:.4} samples, want {delay_want:.4}");
 
     let zp = bw.filtfilt(&x);
     let shift = centroid(&zp) - centroid(&x);
     assert!(shift.abs() < 1e-6, "zero-phase shift {shift:e} samples");
     let peak = zp.iter().cloned().fold(f64::MIN, f64::max);
-    let asym = (1..500)
-        .map(|k| (zp[1000 + k] - zp[1000 - k]).abs())
-        .fold(0.0, f64::max);
-    assert!(
-        asym < 1e-9 * peak,
-        "zero-phase output not symmetric: {asym:e}"
-    );
+    let asym = (1..500).map(|k| (zp[1000 + k] - zp[1000 - k]).abs()).fold(0.0, f64::max);
+    assert!(asym < 1e-9 * peak, "zero-phase output not symmetric: {asym:e}");
     let at = zp.iter().position(|&v| v == peak).unwrap();
     assert_eq!(at, 1000, "zero-phase peak moved");
 }
@@ -155,10 +134,7 @@ fn zero_phase_variant_squares_the_magnitude() {
     let x: Vec<f64> = (0..20_000).map(|i| (w * i as f64).sin()).collect();
     let y = bw.filtfilt(&x);
     let amp = y[5000..15000].iter().map(|v| v.abs()).fold(0.0, f64::max);
-    assert!(
-        (amp - 0.5).abs() < 0.005,
-        "zero-phase gain at the cutoff {amp}"
-    );
+    assert!((amp - 0.5).abs() < 0.005, "zero-phase gain at the cutoff {amp}");
 }
 
 /// Cutoffs close to Nyquist (0.45, 0.49, 0.499 fs) give stable sections (poles inside the unit
@@ -170,10 +146,7 @@ fn stable_close_to_nyquist() {
     for frac in [0.45, 0.49, 0.499] {
         let fc = frac * fs;
         let bw = Butterworth::lowpass(4, fc, fs).unwrap();
-        assert!(
-            bw.sections().iter().all(|s| s.is_stable()),
-            "unstable at fc = {fc}"
-        );
+        assert!(bw.sections().iter().all(|s| s.is_stable()), "unstable at fc = {fc}");
         let mut impulse = vec![0.0; 20_000];
         impulse[0] = 1.0;
         let h = bw.filter(&impulse);
@@ -190,9 +163,7 @@ fn stable_close_to_nyquist() {
 #[test]
 fn streaming_matches_batch() {
     let bw = Butterworth::lowpass(4, 1500.0, 20_000.0).unwrap();
-    let x: Vec<f64> = (0..1000)
-        .map(|i| ((i * 7919) % 113) as f64 - 56.0)
-        .collect();
+    let x: Vec<f64> = (0..1000).map(|i| ((i * 7919) % 113) as f64 - 56.0).collect();
     let batch = bw.filter(&x);
     let mut s = bw.stream();
     let streamed: Vec<f64> = x.iter().map(|&v| s.push(v)).collect();
@@ -209,34 +180,13 @@ fn design_errors() {
     assert!(matches!(e, FilterError::AboveNyquist { .. }), "{e:?}");
     let msg = e.to_string();
     assert!(msg.contains("10000") && msg.contains("Nyquist"), "{msg}");
-    assert!(matches!(
-        Butterworth::lowpass(4, 15_000.0, 20_000.0),
-        Err(FilterError::AboveNyquist { .. })
-    ));
-    assert!(matches!(
-        Butterworth::lowpass(4, 0.0, 20_000.0),
-        Err(FilterError::Cutoff { .. })
-    ));
-    assert!(matches!(
-        Butterworth::lowpass(4, f64::NAN, 20_000.0),
-        Err(FilterError::Cutoff { .. })
-    ));
-    assert!(matches!(
-        Butterworth::lowpass(4, 100.0, -1.0),
-        Err(FilterError::SampleRate { .. })
-    ));
-    assert!(matches!(
-        Butterworth::lowpass(4, 100.0, f64::INFINITY),
-        Err(FilterError::SampleRate { .. })
-    ));
-    assert!(matches!(
-        Butterworth::lowpass(0, 100.0, 1000.0),
-        Err(FilterError::Order { order: 0 })
-    ));
-    assert!(matches!(
-        Butterworth::lowpass(17, 100.0, 1000.0),
-        Err(FilterError::Order { order: 17 })
-    ));
+    assert!(matches!(Butterworth::lowpass(4, 15_000.0, 20_000.0), Err(FilterError::AboveNyquist { .. })));
+    assert!(matches!(Butterworth::lowpass(4, 0.0, 20_000.0), Err(FilterError::Cutoff { .. })));
+    assert!(matches!(Butterworth::lowpass(4, f64::NAN, 20_000.0), Err(FilterError::Cutoff { .. })));
+    assert!(matches!(Butterworth::lowpass(4, 100.0, -1.0), Err(FilterError::SampleRate { .. })));
+    assert!(matches!(Butterworth::lowpass(4, 100.0, f64::INFINITY), Err(FilterError::SampleRate { .. })));
+    assert!(matches!(Butterworth::lowpass(0, 100.0, 1000.0), Err(FilterError::Order { order: 0 })));
+    assert!(matches!(Butterworth::lowpass(17, 100.0, 1000.0), Err(FilterError::Order { order: 17 })));
     // Degenerate inputs are fine: nothing in, nothing out; one sample passes.
     let bw = Butterworth::lowpass(4, 100.0, 1000.0).unwrap();
     assert!(bw.filtfilt(&[]).is_empty());

@@ -21,9 +21,7 @@ fn mesh_path() -> std::path::PathBuf {
 /// Numbers printed after `label` on its line.
 fn numbers(out: &str, label: &str) -> Vec<f64> {
     let line = out.lines().find(|l| l.contains(label)).unwrap_or_else(|| panic!("no `{label}` in {out}"));
-    line.split(|c: char| !(c.is_ascii_digit() || "+-.e".contains(c)))
-        .filter_map(|t| t.parse().ok())
-        .collect()
+    line.split(|c: char| !(c.is_ascii_digit() || "+-.e".contains(c))).filter_map(|t| t.parse().ok()).collect()
 }
 
 const HEAD: &str = r#"
@@ -79,11 +77,15 @@ print \"pos\", body.pos(\"g\")
     assert_eq!(numbers(&out, "counts"), vec![1.0, 30.0, 0.0], "{out}");
     let pos = numbers(&out, "pos");
     assert!(pos.iter().all(|p| p.abs() < 1e-12), "{out}");
-    let err = run("nobond", &format!("{HEAD}grain create template b1 at (0, 0, 0) m size 40 mm kind bonded material rock\n"))
-        .unwrap_err();
+    let err =
+        run("nobond", &format!("{HEAD}grain create template b1 at (0, 0, 0) m size 40 mm kind bonded material rock\n"))
+            .unwrap_err();
     assert!(err.contains("impact::arg::combination"), "{err}");
-    let err = run("unknown", &format!("{HEAD}grain create template nope at (0, 0, 0) m size 40 mm kind rigid material rock\n"))
-        .unwrap_err();
+    let err = run(
+        "unknown",
+        &format!("{HEAD}grain create template nope at (0, 0, 0) m size 40 mm kind rigid material rock\n"),
+    )
+    .unwrap_err();
     assert!(err.contains("impact::grain::unknown_template"), "{err}");
 }
 

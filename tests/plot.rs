@@ -36,25 +36,16 @@ fn scratch(name: &str) -> PathBuf {
 fn drop_run(path: &Path, scale: f64, drops: usize) {
     let mut f = ResultsFile::create(path, &meta()).unwrap();
     let t: Vec<f64> = (0..200).map(|i| i as f64 * 5e-5).collect();
-    let force: Vec<f64> = t
-        .iter()
-        .map(|t| scale * 1.5e5 * (-((t - 0.004) / 0.001f64).powi(2)).exp())
-        .collect();
+    let force: Vec<f64> = t.iter().map(|t| scale * 1.5e5 * (-((t - 0.004) / 0.001f64).powi(2)).exp()).collect();
     f.append("histories/impact_force/time", &t, "s").unwrap();
-    f.append("histories/impact_force/value", &force, "N")
-        .unwrap();
-    f.append("records/max_overlap", &[1e-4, 2e-4 * scale, 1.5e-4], "m")
-        .unwrap();
-    let settle: Vec<f64> = (1..=drops)
-        .map(|k| scale * 0.03 * (k as f64).ln_1p())
-        .collect();
+    f.append("histories/impact_force/value", &force, "N").unwrap();
+    f.append("records/max_overlap", &[1e-4, 2e-4 * scale, 1.5e-4], "m").unwrap();
+    let settle: Vec<f64> = (1..=drops).map(|k| scale * 0.03 * (k as f64).ln_1p()).collect();
     f.append("drops/settlement", &settle, "m").unwrap();
     let cn: Vec<f64> = (1..=drops).map(|k| 6.4 + scale * 0.01 * k as f64).collect();
     f.append("drops/coordination_number", &cn, "1").unwrap();
     for (name, share) in [("W_ext", 1.0), ("E_d", 0.6), ("E_f", 0.3)] {
-        let e: Vec<f64> = (1..=drops)
-            .map(|k| scale * share * 580.0 * k as f64)
-            .collect();
+        let e: Vec<f64> = (1..=drops).map(|k| scale * share * 580.0 * k as f64).collect();
         f.append(&format!("drops/energy/{name}"), &e, "J").unwrap();
     }
     f.flush("completed").unwrap();
@@ -77,18 +68,8 @@ fn two_runs_overlay_in_one_figure_per_dataset() {
     drop_run(&a, 1.0, 15);
     drop_run(&b, 1.3, 12);
     let out = dir.join("fig");
-    let written = plot_files(
-        &[a.clone(), b.clone()],
-        &PlotOptions {
-            out_dir: out.clone(),
-            only: None,
-        },
-    )
-    .unwrap();
-    let names: Vec<String> = written
-        .iter()
-        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
-        .collect();
+    let written = plot_files(&[a.clone(), b.clone()], &PlotOptions { out_dir: out.clone(), only: None }).unwrap();
+    let names: Vec<String> = written.iter().map(|p| p.file_name().unwrap().to_string_lossy().into_owned()).collect();
     for stem in [
         "drops-coordination_number",
         "drops-energy",
@@ -99,52 +80,26 @@ fn two_runs_overlay_in_one_figure_per_dataset() {
         "histories-impact_force",
         "records-max_overlap",
     ] {
-        assert!(
-            names.contains(&format!("{stem}.png")),
-            "{stem}.png missing from {names:?}"
-        );
-        assert!(
-            names.contains(&format!("{stem}.svg")),
-            "{stem}.svg missing from {names:?}"
-        );
+        assert!(names.contains(&format!("{stem}.png")), "{stem}.png missing from {names:?}");
+        assert!(names.contains(&format!("{stem}.svg")), "{stem}.svg missing from {names:?}");
     }
     assert_eq!(names.len(), 16, "{names:?}");
     for p in written.iter().filter(|p| p.extension().unwrap() == "png") {
-        assert_eq!(
-            png_size(&std::fs::read(p).unwrap()),
-            (1200, 800),
-            "{}",
-            p.display()
-        );
+        assert_eq!(png_size(&std::fs::read(p).unwrap()), (1200, 800), "{}", p.display());
     }
     let svg = std::fs::read_to_string(out.join("drops-settlement.svg")).unwrap();
-    for text in [
-        "/drops/settlement",
-        "settlement [m]",
-        "drop number [-]",
-        "with_mat",
-        "without_mat",
-    ] {
+    for text in ["/drops/settlement", "settlement [m]", "drop number [-]", "with_mat", "without_mat"] {
         assert!(svg.contains(text), "settlement SVG lacks `{text}`");
     }
     // The first two palette colours (Okabe-Ito blue and vermillion), one per run.
-    assert!(
-        svg.contains("#0072B2") && svg.contains("#D55E00"),
-        "both runs' colours expected"
-    );
+    assert!(svg.contains("#0072B2") && svg.contains("#D55E00"), "both runs' colours expected");
     let force = std::fs::read_to_string(out.join("histories-impact_force.svg")).unwrap();
     assert!(force.contains("impact_force [N]") && force.contains("time [s]"));
     let cn = std::fs::read_to_string(out.join("drops-coordination_number.svg")).unwrap();
-    assert!(
-        cn.contains("coordination_number [-]"),
-        "dimensionless unit shown as [-]"
-    );
+    assert!(cn.contains("coordination_number [-]"), "dimensionless unit shown as [-]");
     let energy = std::fs::read_to_string(out.join("drops-energy.svg")).unwrap();
     for label in ["W_ext (with_mat)", "E_d (without_mat)", "energy [J]"] {
-        assert!(
-            energy.contains(label),
-            "combined energy figure lacks `{label}`"
-        );
+        assert!(energy.contains(label), "combined energy figure lacks `{label}`");
     }
 }
 
@@ -175,18 +130,9 @@ fn only_selects_by_name() {
     let a = dir.join("run.h5");
     drop_run(&a, 1.0, 3);
     let out = dir.join("fig");
-    let opts = |only: &str| PlotOptions {
-        out_dir: out.clone(),
-        only: Some(only.into()),
-    };
+    let opts = |only: &str| PlotOptions { out_dir: out.clone(), only: Some(only.into()) };
     let w = plot_files(std::slice::from_ref(&a), &opts("settlement")).unwrap();
-    assert_eq!(
-        w,
-        vec![
-            out.join("drops-settlement.png"),
-            out.join("drops-settlement.svg")
-        ]
-    );
+    assert_eq!(w, vec![out.join("drops-settlement.png"), out.join("drops-settlement.svg")]);
     let w = plot_files(std::slice::from_ref(&a), &opts("drops/energy")).unwrap();
     assert_eq!(w.len(), 8, "combined + 3 components: {w:?}");
     let e = plot_files(&[a], &opts("nothing")).unwrap_err();
@@ -199,63 +145,41 @@ fn only_selects_by_name() {
 fn bad_input_is_a_clear_error() {
     let _serial = serial();
     let dir = scratch("bad");
-    let out = PlotOptions {
-        out_dir: dir.join("fig"),
-        only: None,
-    };
+    let out = PlotOptions { out_dir: dir.join("fig"), only: None };
 
     let missing = dir.join("missing.h5");
     let e = plot_files(std::slice::from_ref(&missing), &out).unwrap_err();
-    assert!(
-        matches!(e, PlotError::NotFound { .. }) && e.to_string().contains("missing.h5"),
-        "{e}"
-    );
+    assert!(matches!(e, PlotError::NotFound { .. }) && e.to_string().contains("missing.h5"), "{e}");
 
     let text = dir.join("notes.h5");
     std::fs::write(&text, "not an HDF5 file").unwrap();
     let e = plot_files(std::slice::from_ref(&text), &out).unwrap_err();
-    assert!(
-        matches!(e, PlotError::Open { .. }) && e.to_string().contains("notes.h5"),
-        "{e}"
-    );
+    assert!(matches!(e, PlotError::Open { .. }) && e.to_string().contains("notes.h5"), "{e}");
 
     let empty = dir.join("empty.h5");
-    ResultsFile::create(&empty, &meta())
-        .unwrap()
-        .flush("completed")
-        .unwrap();
+    ResultsFile::create(&empty, &meta()).unwrap().flush("completed").unwrap();
     let e = plot_files(std::slice::from_ref(&empty), &out).unwrap_err();
     assert!(matches!(e, PlotError::NoDatasets { .. }), "{e}");
 
     let uneven = dir.join("uneven.h5");
     let mut f = ResultsFile::create(&uneven, &meta()).unwrap();
-    f.append("histories/ke/time", &[0.0, 1.0, 2.0], "s")
-        .unwrap();
+    f.append("histories/ke/time", &[0.0, 1.0, 2.0], "s").unwrap();
     f.append("histories/ke/value", &[0.0, 1.0], "J").unwrap();
     f.flush("completed").unwrap();
     drop(f);
     let e = plot_files(std::slice::from_ref(&uneven), &out).unwrap_err();
     match &e {
-        PlotError::LengthMismatch {
-            time: 3,
-            value: 2,
-            history,
-            ..
-        } => assert_eq!(history, "/histories/ke"),
+        PlotError::LengthMismatch { time: 3, value: 2, history, .. } => assert_eq!(history, "/histories/ke"),
         other => panic!("expected a length mismatch, got {other:?}"),
     }
 
     let matrix = dir.join("matrix.h5");
     let mut f = ResultsFile::create(&matrix, &meta()).unwrap();
-    f.write_matrix("records/positions", &[0.0; 6], 3, "m")
-        .unwrap();
+    f.write_matrix("records/positions", &[0.0; 6], 3, "m").unwrap();
     f.flush("completed").unwrap();
     drop(f);
     let e = plot_files(std::slice::from_ref(&matrix), &out).unwrap_err();
-    assert!(
-        matches!(e, PlotError::NotSeries { .. }) && e.to_string().contains("[2, 3]"),
-        "{e}"
-    );
+    assert!(matches!(e, PlotError::NotSeries { .. }) && e.to_string().contains("[2, 3]"), "{e}");
 
     let (m, mm) = (dir.join("m.h5"), dir.join("mm.h5"));
     for (p, u) in [(&m, "m"), (&mm, "mm")] {
@@ -264,10 +188,7 @@ fn bad_input_is_a_clear_error() {
         f.flush("completed").unwrap();
     }
     let e = plot_files(&[m, mm], &out).unwrap_err();
-    assert!(
-        matches!(e, PlotError::UnitsDiffer { .. }) && e.to_string().contains("[mm]"),
-        "{e}"
-    );
+    assert!(matches!(e, PlotError::UnitsDiffer { .. }) && e.to_string().contains("[mm]"), "{e}");
 }
 
 /// The CLI: `impact plot A B -o DIR` exits 0 and writes figures; bad input exits 1 with an
@@ -288,14 +209,8 @@ fn cli_plot() {
         .args(["--only", "settlement"])
         .output()
         .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    assert!(
-        out.join("drops-settlement.png").is_file() && out.join("drops-settlement.svg").is_file()
-    );
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(out.join("drops-settlement.png").is_file() && out.join("drops-settlement.svg").is_file());
 
     let bad = dir.join("bad.h5");
     std::fs::write(&bad, [0u8; 64]).unwrap();
@@ -308,10 +223,7 @@ fn cli_plot() {
         .unwrap();
     let err = String::from_utf8_lossy(&run.stderr);
     assert_eq!(run.status.code(), Some(1), "{err}");
-    assert!(
-        err.contains("error: cannot open") && err.contains("bad.h5") && !err.contains("panicked"),
-        "{err}"
-    );
+    assert!(err.contains("error: cannot open") && err.contains("bad.h5") && !err.contains("panicked"), "{err}");
 }
 
 /// Without a usable font the CLI stops before writing anything, naming the font, the Debian
@@ -344,10 +256,7 @@ fn missing_font_is_a_clear_error() {
     std::fs::write(&not_font, "plain text").unwrap();
     let run = plot(&not_font);
     let err = String::from_utf8_lossy(&run.stderr);
-    assert!(
-        run.status.code() == Some(1) && err.contains("text.ttf") && err.contains("not a TrueType"),
-        "{err}"
-    );
+    assert!(run.status.code() == Some(1) && err.contains("text.ttf") && err.contains("not a TrueType"), "{err}");
 }
 
 /// Set in the child process of `progress_is_silent_when_stderr_is_not_a_terminal`.
@@ -359,10 +268,7 @@ const CHILD: &str = "IMPACT_PROGRESS_TEST_CHILD";
 fn progress_is_silent_when_stderr_is_not_a_terminal() {
     if std::env::var_os(CHILD).is_some() {
         let mut p = DropProgress::new(3);
-        assert!(
-            !p.is_visible(),
-            "progress must hide itself when stderr is not a terminal"
-        );
+        assert!(!p.is_visible(), "progress must hide itself when stderr is not a terminal");
         for k in 1..=3 {
             p.start_drop(k);
             for i in 0..50 {
@@ -377,25 +283,13 @@ fn progress_is_silent_when_stderr_is_not_a_terminal() {
     let _serial = serial();
     let me = std::env::current_exe().unwrap();
     let out = std::process::Command::new(me)
-        .args([
-            "progress_is_silent_when_stderr_is_not_a_terminal",
-            "--exact",
-            "--nocapture",
-            "--test-threads=1",
-        ])
+        .args(["progress_is_silent_when_stderr_is_not_a_terminal", "--exact", "--nocapture", "--test-threads=1"])
         .env(CHILD, "1")
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success() && stdout.contains("1 passed"),
-        "child failed: {stdout}"
-    );
-    assert!(
-        out.stderr.is_empty(),
-        "stderr not empty: {:?}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success() && stdout.contains("1 passed"), "child failed: {stdout}");
+    assert!(out.stderr.is_empty(), "stderr not empty: {:?}", String::from_utf8_lossy(&out.stderr));
 }
 
 /// A terminal that records what is written to it.
@@ -456,13 +350,7 @@ fn svg_texts(svg: &str) -> Vec<String> {
     svg.split("<text")
         .skip(1)
         .filter_map(|t| t.split_once('>'))
-        .map(|(_, rest)| {
-            rest.split("</text>")
-                .next()
-                .unwrap_or("")
-                .trim()
-                .to_string()
-        })
+        .map(|(_, rest)| rest.split("</text>").next().unwrap_or("").trim().to_string())
         .collect()
 }
 
@@ -478,24 +366,14 @@ fn tick_labels_are_distinct_and_whole_numbers_on_index_axes() {
     f.flush("completed").unwrap();
     drop(f);
     let out = dir.join("fig");
-    plot_files(
-        &[a],
-        &PlotOptions {
-            out_dir: out.clone(),
-            only: None,
-        },
-    )
-    .unwrap();
+    plot_files(&[a], &PlotOptions { out_dir: out.clone(), only: None }).unwrap();
     let texts = svg_texts(&std::fs::read_to_string(out.join("records-settlement.svg")).unwrap());
     let y: Vec<&String> = texts.iter().filter(|t| t.contains("e-5")).collect();
     assert!(y.len() >= 4, "{texts:?}");
     let mut unique = y.clone();
     unique.dedup();
     assert_eq!(unique.len(), y.len(), "repeated tick labels: {y:?}");
-    assert!(
-        texts.iter().any(|t| t == "1") && !texts.iter().any(|t| t == "1.0"),
-        "{texts:?}"
-    );
+    assert!(texts.iter().any(|t| t == "1") && !texts.iter().any(|t| t == "1.0"), "{texts:?}");
 }
 
 /// The paper's Fig. 11 view: the impact force of drop 8 (or the last drop) against the time

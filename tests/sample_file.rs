@@ -27,7 +27,8 @@ record void_ratio sample.void_ratio
 
 fn meshes() -> String {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/meshes");
-    let list: Vec<String> = (1..=3).map(|k| format!("\"{}\"", root.join(format!("ballast_0{k}.obj")).display())).collect();
+    let list: Vec<String> =
+        (1..=3).map(|k| format!("\"{}\"", root.join(format!("ballast_0{k}.obj")).display())).collect();
     format!("meshes = [{}]\n", list.join(", "))
 }
 
@@ -36,7 +37,8 @@ fn run(dir: &Path, name: &str, text: &str) -> Result<(Vec<(String, Vec<u64>)>, S
     std::fs::write(&script, text).unwrap();
     let out = dir.join(format!("{name}.h5"));
     let capture = Capture::default();
-    let opts = RunOptions { script, output: Some(out.clone()), threads: Some(1), seed: None, command_line: String::new() };
+    let opts =
+        RunOptions { script, output: Some(out.clone()), threads: Some(1), seed: None, command_line: String::new() };
     match app::run(&opts, Sink::Capture(capture.clone())) {
         Ok(_) => {}
         Err(app::RunError::Script(s)) => return Err(s.render_plain(100)),
@@ -141,11 +143,19 @@ fn a_sample_of_own_templates_loads_as_bonded_clusters_where_the_clumps_were() {
                 bond property pb kn 4.84e8 kPa/m ks 4.84e8 kPa/m tensile 842e3 kPa cohesion 842e3 kPa multiplier 0.5\n";
     let tail = "snapshot\ntotal = 0 kg\nbonds = 0\nloop k (1, grain.count)\n  total = total + grain.mass(k)\n  bonds = bonds + grain.bonds(k)\nendloop\n\
                 record grains grain.count\nrecord bonds bonds\nrecord grain_mass total\nrecord sphere_mass ball.total_mass\n";
-    let (rigid, _) = run(&dir, "rigid.impact", &format!("{head}sample load \"s.h5\" material ballast\n{tail}")).unwrap();
+    let (rigid, _) =
+        run(&dir, "rigid.impact", &format!("{head}sample load \"s.h5\" material ballast\n{tail}")).unwrap();
     let (bonded, _) =
-        run(&dir, "bonded.impact", &format!("{head}sample load \"s.h5\" material ballast kind bonded bond pb\n{tail}")).unwrap();
+        run(&dir, "bonded.impact", &format!("{head}sample load \"s.h5\" material ballast kind bonded bond pb\n{tail}"))
+            .unwrap();
     let get = |d: &[(String, Vec<u64>)], name: &str| -> Vec<f64> {
-        d.iter().find(|(k, _)| k.ends_with(name)).unwrap_or_else(|| panic!("no dataset {name}")).1.iter().map(|&b| f64::from_bits(b)).collect()
+        d.iter()
+            .find(|(k, _)| k.ends_with(name))
+            .unwrap_or_else(|| panic!("no dataset {name}"))
+            .1
+            .iter()
+            .map(|&b| f64::from_bits(b))
+            .collect()
     };
     for name in ["positions", "radii"] {
         let (a, b) = (get(&rigid, name), get(&bonded, name));

@@ -103,7 +103,8 @@ snapshot
     let text = std::fs::read_to_string(dir.join("bed.xdmf")).expect("the sidecar is written beside the results");
     let elements = parse_xml(&text).unwrap_or_else(|e| panic!("not well-formed: {e}\n{text}"));
     assert_eq!(elements[0].name, "Xdmf");
-    let times: Vec<f64> = elements.iter().filter(|e| e.name == "Time").map(|e| attr(e, "Value").parse().unwrap()).collect();
+    let times: Vec<f64> =
+        elements.iter().filter(|e| e.name == "Time").map(|e| attr(e, "Value").parse().unwrap()).collect();
     assert_eq!(times.len(), 4, "two snapshots in two collections");
     assert!(times[1] > times[0] && times[0] > 0.0, "{times:?}");
     let f = hdf5::File::open(&h5).unwrap();
@@ -130,7 +131,16 @@ snapshot
 }
 
 fn check_units(f: &hdf5::File, group: &Path) {
-    for name in ["positions", "radii", "velocities", "contacts/forces", "contacts/points", "contacts/pairs", "broken_bonds", "time"] {
+    for name in [
+        "positions",
+        "radii",
+        "velocities",
+        "contacts/forces",
+        "contacts/points",
+        "contacts/pairs",
+        "broken_bonds",
+        "time",
+    ] {
         let p = group.join(name);
         let ds = f.dataset(p.to_str().unwrap()).unwrap();
         let u: hdf5::types::VarLenUnicode = ds.attr("units").unwrap().read_scalar().unwrap();

@@ -2,7 +2,7 @@
 
 use super::{engine_error, v3};
 use crate::session::Session;
-use impact_dem::generate::{generate_spheres, Amount, GenerateSpec, Region};
+use impact_dem::generate::{Amount, GenerateSpec, Region, generate_spheres};
 use impact_lang::{ArgKind, ArgSpec, Args, CommandSpec, Dim, Interpreter, Registry, RuntimeError};
 
 type Interp = Interpreter<Session>;
@@ -16,15 +16,18 @@ pub(super) fn register(r: &mut Registry<Session>) {
             ArgSpec::key("radius", ArgKind::Number(Dim::LENGTH), "radius").required(),
             ArgSpec::key("material", ArgKind::Name, "material name").required(),
             ArgSpec::key("velocity", ArgKind::Vec3(Dim::VELOCITY), "initial velocity").default("(0 m/s, 0 m/s, 0 m/s)"),
-            ArgSpec::key("spin", ArgKind::Vec3(Dim::FREQUENCY), "initial angular velocity [rad/s]").default("(0 rad/s, 0 rad/s, 0 rad/s)"),
+            ArgSpec::key("spin", ArgKind::Vec3(Dim::FREQUENCY), "initial angular velocity [rad/s]")
+                .default("(0 rad/s, 0 rad/s, 0 rad/s)"),
         ],
         run: create,
     });
     let amount_and_size = || {
         vec![
             ArgSpec::key("count", ArgKind::Integer, "number of spheres").optional(),
-            ArgSpec::key("porosity", ArgKind::Number(Dim::NONE), "target porosity of the region (instead of count)").optional(),
-            ArgSpec::key("radius", ArgKind::Number(Dim::LENGTH), "radius of every sphere (or give rmin and rmax)").optional(),
+            ArgSpec::key("porosity", ArgKind::Number(Dim::NONE), "target porosity of the region (instead of count)")
+                .optional(),
+            ArgSpec::key("radius", ArgKind::Number(Dim::LENGTH), "radius of every sphere (or give rmin and rmax)")
+                .optional(),
             ArgSpec::key("rmin", ArgKind::Number(Dim::LENGTH), "smallest radius (uniform distribution)").optional(),
             ArgSpec::key("rmax", ArgKind::Number(Dim::LENGTH), "largest radius").optional(),
             ArgSpec::key("material", ArgKind::Name, "material name").required(),
@@ -70,7 +73,8 @@ fn generate_box(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
 }
 
 fn generate_cylinder(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
-    let region = Region::Cylinder { base: v3(a.vec3("base")), radius: 0.5 * a.f64("diameter"), height: a.f64("height") };
+    let region =
+        Region::Cylinder { base: v3(a.vec3("base")), radius: 0.5 * a.f64("diameter"), height: a.f64("height") };
     generate(it, a, region)
 }
 

@@ -8,8 +8,7 @@ use impact_dem::rigid::{ClumpTemplate, DofMask, RigidBody, UnionGrid};
 use impact_dem::trimesh::TriMesh;
 use impact_dem::{BodyId, Vec3, WallShape};
 use impact_lang::{
-    ArgKind, ArgSpec, Args, CommandSpec, Dim, FunctionSpec, Interpreter, ParamSpec, Registry, RuntimeError, Span,
-    Value,
+    ArgKind, ArgSpec, Args, CommandSpec, Dim, FunctionSpec, Interpreter, ParamSpec, Registry, RuntimeError, Span, Value,
 };
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 
@@ -26,9 +25,11 @@ pub(super) fn register(r: &mut Registry<Session>) {
               The members' centroid goes to `position`.",
         args: vec![
             ArgSpec::key("centres", ArgKind::List(&ArgKind::Vec3(Dim::LENGTH)), "member centres").required(),
-            ArgSpec::key("radii", ArgKind::List(&ArgKind::Number(Dim::LENGTH)), "member radii, one per centre").required(),
+            ArgSpec::key("radii", ArgKind::List(&ArgKind::Number(Dim::LENGTH)), "member radii, one per centre")
+                .required(),
             ArgSpec::key("position", ArgKind::Vec3(Dim::LENGTH), "where the centroid goes").required(),
-            ArgSpec::key("rotation", ArgKind::Vec3(Dim::NONE), "roll, pitch, yaw of the template [rad]").default("(0, 0, 0)"),
+            ArgSpec::key("rotation", ArgKind::Vec3(Dim::NONE), "roll, pitch, yaw of the template [rad]")
+                .default("(0, 0, 0)"),
             ArgSpec::key("material", ArgKind::Name, "material name (density, contact law, local damping)").required(),
             ArgSpec::key("velocity", ArgKind::Vec3(Dim::VELOCITY), "initial velocity").default("(0 m/s, 0 m/s, 0 m/s)"),
             ArgSpec::key("name", ArgKind::Name, "name for `body velocity` and `body.pos`").optional(),
@@ -43,10 +44,16 @@ pub(super) fn register(r: &mut Registry<Session>) {
         args: vec![
             ArgSpec::positional("name", ArgKind::Name, "the body's name"),
             ArgSpec::key("mass", ArgKind::Number(Dim::MASS), "mass").required(),
-            ArgSpec::key("inertia", ArgKind::Vec3(INERTIA), "principal moments about the centre (Ixx, Iyy, Izz)").required(),
+            ArgSpec::key("inertia", ArgKind::Vec3(INERTIA), "principal moments about the centre (Ixx, Iyy, Izz)")
+                .required(),
             ArgSpec::key("position", ArgKind::Vec3(Dim::LENGTH), "centre of mass").required(),
             ArgSpec::key("mesh", ArgKind::Str, "surface mesh file (.stl or .obj), relative to the script").optional(),
-            ArgSpec::key("scale", ArgKind::Number(Dim::NONE), "factor applied to the mesh coordinates (e.g. 0.001 for mm)").default("1"),
+            ArgSpec::key(
+                "scale",
+                ArgKind::Number(Dim::NONE),
+                "factor applied to the mesh coordinates (e.g. 0.001 for mm)",
+            )
+            .default("1"),
             ArgSpec::key("material", ArgKind::Name, "material of the mesh surface (needed with `mesh`)").optional(),
             ArgSpec::flag("vertical_only", "the body only translates along z (a guided drop hammer)"),
             ArgSpec::key("velocity", ArgKind::Vec3(Dim::VELOCITY), "initial velocity").default("(0 m/s, 0 m/s, 0 m/s)"),
@@ -71,8 +78,10 @@ pub(super) fn register(r: &mut Registry<Session>) {
             ArgSpec::key("file", ArgKind::Str, "mesh file (.stl or .obj)").required(),
             ArgSpec::key("material", ArgKind::Name, "material name").required(),
             ArgSpec::key("scale", ArgKind::Number(Dim::NONE), "factor applied to the coordinates").default("1"),
-            ArgSpec::key("position", ArgKind::Vec3(Dim::LENGTH), "where the mesh frame origin goes").default("(0 m, 0 m, 0 m)"),
-            ArgSpec::key("velocity", ArgKind::Vec3(Dim::VELOCITY), "prescribed velocity").default("(0 m/s, 0 m/s, 0 m/s)"),
+            ArgSpec::key("position", ArgKind::Vec3(Dim::LENGTH), "where the mesh frame origin goes")
+                .default("(0 m, 0 m, 0 m)"),
+            ArgSpec::key("velocity", ArgKind::Vec3(Dim::VELOCITY), "prescribed velocity")
+                .default("(0 m/s, 0 m/s, 0 m/s)"),
             ArgSpec::key("name", ArgKind::Name, "name for `wall move` and `wall.force`").optional(),
         ],
         run: wall_mesh,
@@ -84,18 +93,30 @@ pub(super) fn register(r: &mut Registry<Session>) {
         returns,
         run,
     };
-    r.add_function(per_body("body.pos", "centre of mass of the named body [m]", ArgKind::Vec3(Dim::LENGTH), |s, a, sp| {
-        Ok(vec(body(s, a, sp)?.position, Dim::LENGTH))
-    }));
-    r.add_function(per_body("body.vel", "velocity of the named body [m/s]", ArgKind::Vec3(Dim::VELOCITY), |s, a, sp| {
-        Ok(vec(body(s, a, sp)?.velocity, Dim::VELOCITY))
-    }));
-    r.add_function(per_body("body.spin", "angular velocity of the named body [rad/s]", ArgKind::Vec3(Dim::FREQUENCY), |s, a, sp| {
-        Ok(vec(body(s, a, sp)?.angular_velocity(), Dim::FREQUENCY))
-    }));
-    r.add_function(per_body("body.force", "load on the named body at the last step, gravity included [N]", ArgKind::Vec3(Dim::FORCE), |s, a, sp| {
-        Ok(vec(body(s, a, sp)?.force, Dim::FORCE))
-    }));
+    r.add_function(per_body(
+        "body.pos",
+        "centre of mass of the named body [m]",
+        ArgKind::Vec3(Dim::LENGTH),
+        |s, a, sp| Ok(vec(body(s, a, sp)?.position, Dim::LENGTH)),
+    ));
+    r.add_function(per_body(
+        "body.vel",
+        "velocity of the named body [m/s]",
+        ArgKind::Vec3(Dim::VELOCITY),
+        |s, a, sp| Ok(vec(body(s, a, sp)?.velocity, Dim::VELOCITY)),
+    ));
+    r.add_function(per_body(
+        "body.spin",
+        "angular velocity of the named body [rad/s]",
+        ArgKind::Vec3(Dim::FREQUENCY),
+        |s, a, sp| Ok(vec(body(s, a, sp)?.angular_velocity(), Dim::FREQUENCY)),
+    ));
+    r.add_function(per_body(
+        "body.force",
+        "load on the named body at the last step, gravity included [N]",
+        ArgKind::Vec3(Dim::FORCE),
+        |s, a, sp| Ok(vec(body(s, a, sp)?.force, Dim::FORCE)),
+    ));
     r.add_function(FunctionSpec {
         name: "clump.count",
         doc: "number of clumps (rigid bodies with member spheres)",
@@ -181,12 +202,15 @@ fn read_mesh(it: &Interp, a: &Args, key: &str) -> Result<TriMesh, RuntimeError> 
 fn body_create(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
     let name = a.name("name").to_string();
     if it.host.bodies.contains_key(&name) {
-        return Err(RuntimeError::new("impact::engine::duplicate_body", format!("a body named `{name}` exists already"))
-            .at(a.span("name")));
+        return Err(RuntimeError::new(
+            "impact::engine::duplicate_body",
+            format!("a body named `{name}` exists already"),
+        )
+        .at(a.span("name")));
     }
     let position = v3(a.vec3("position"));
-    let mut body = RigidBody::new(a.f64("mass"), v3(a.vec3("inertia")), position)
-        .map_err(|e| rigid_error(e, a.command_span()))?;
+    let mut body =
+        RigidBody::new(a.f64("mass"), v3(a.vec3("inertia")), position).map_err(|e| rigid_error(e, a.command_span()))?;
     body.velocity = v3(a.vec3("velocity"));
     body.local_damping = a.f64("damping");
     if a.flag("vertical_only") {
@@ -196,8 +220,9 @@ fn body_create(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
     }
     let mesh = if a.has("mesh") {
         let Some(mat) = a.opt_str("material") else {
-            return Err(RuntimeError::new("impact::arg::missing", "a body with a `mesh` needs a `material`")
-                .at(a.span("mesh")));
+            return Err(
+                RuntimeError::new("impact::arg::missing", "a body with a `mesh` needs a `material`").at(a.span("mesh"))
+            );
         };
         let material = it.host.material(mat).map_err(|e| e.at(a.span("material")))?;
         let mut mesh = read_mesh(it, a, "mesh")?;

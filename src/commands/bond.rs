@@ -44,9 +44,24 @@ pub(super) fn register(r: &mut Registry<Session>) {
             ArgSpec::key("ks", ArgKind::Number(Dim::STIFFNESS_PER_AREA), "shear stiffness per area").required(),
             ArgSpec::key("tensile", ArgKind::Number(Dim::PRESSURE), "tensile strength").required(),
             ArgSpec::key("cohesion", ArgKind::Number(Dim::PRESSURE), "cohesion of the shear strength").required(),
-            ArgSpec::key("friction_angle", ArgKind::Number(Dim::NONE), "friction angle of the shear strength [rad; write deg]").default("0"),
-            ArgSpec::key("multiplier", ArgKind::Number(Dim::NONE), "radius multiplier: bond radius = multiplier * min(R1, R2)").default("1"),
-            ArgSpec::key("moment_factor", ArgKind::Number(Dim::NONE), "moment contribution to the peak stresses, in [0, 1]").default("1"),
+            ArgSpec::key(
+                "friction_angle",
+                ArgKind::Number(Dim::NONE),
+                "friction angle of the shear strength [rad; write deg]",
+            )
+            .default("0"),
+            ArgSpec::key(
+                "multiplier",
+                ArgKind::Number(Dim::NONE),
+                "radius multiplier: bond radius = multiplier * min(R1, R2)",
+            )
+            .default("1"),
+            ArgSpec::key(
+                "moment_factor",
+                ArgKind::Number(Dim::NONE),
+                "moment contribution to the peak stresses, in [0, 1]",
+            )
+            .default("1"),
         ],
         run: bond_property,
     });
@@ -63,9 +78,12 @@ pub(super) fn register(r: &mut Registry<Session>) {
         run: bond_group,
     });
     let scalar = |name, doc, returns, run| FunctionSpec { name, doc, params: vec![], returns, run };
-    r.add_function(scalar("bond.count", "parallel bonds, broken ones included", ArgKind::Number(Dim::NONE), |s, _, _| {
-        Ok(Value::scalar(s.world.bond_count() as f64))
-    }));
+    r.add_function(scalar(
+        "bond.count",
+        "parallel bonds, broken ones included",
+        ArgKind::Number(Dim::NONE),
+        |s, _, _| Ok(Value::scalar(s.world.bond_count() as f64)),
+    ));
     r.add_function(scalar("bond.broken", "broken parallel bonds", ArgKind::Number(Dim::NONE), |s, _, _| {
         Ok(Value::scalar(s.world.broken_bond_count() as f64))
     }));
@@ -75,9 +93,12 @@ pub(super) fn register(r: &mut Registry<Session>) {
         ArgKind::Number(Dim::NONE),
         |s, _, _| Ok(Value::scalar(s.world.bond_utilisation())),
     ));
-    r.add_function(scalar("energy.bond", "parallel-bond strain energy stored now (paper eq. 13) [J]", ArgKind::Number(Dim::ENERGY), |s, _, _| {
-        Ok(Value::num(s.world.energy().bond, Dim::ENERGY))
-    }));
+    r.add_function(scalar(
+        "energy.bond",
+        "parallel-bond strain energy stored now (paper eq. 13) [J]",
+        ArgKind::Number(Dim::ENERGY),
+        |s, _, _| Ok(Value::num(s.world.energy().bond, Dim::ENERGY)),
+    ));
     r.add_function(scalar(
         "energy.breakage",
         "bond strain energy lost in bond breakages, accumulated [J]",
@@ -89,8 +110,11 @@ pub(super) fn register(r: &mut Registry<Session>) {
 fn bond_property(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
     let name = a.name("name").to_string();
     if it.host.bond_params.contains_key(&name) {
-        return Err(RuntimeError::new("impact::bond::duplicate", format!("a bond property named `{name}` exists already"))
-            .at(a.span("name")));
+        return Err(RuntimeError::new(
+            "impact::bond::duplicate",
+            format!("a bond property named `{name}` exists already"),
+        )
+        .at(a.span("name")));
     }
     let p = BondParams {
         normal_stiffness: a.f64("kn"),

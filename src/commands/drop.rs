@@ -36,9 +36,21 @@ type Interp = Interpreter<Session>;
 
 /// Built-in dataset names under `/drops/` that a user probe may not take.
 const RESERVED: &[&str] = &[
-    "height", "start_time", "duration", "settlement", "lateral_displacement", "circumference_change",
-    "lateral", "peak_impact_force", "peak_impact_force_raw", "n_contacts", "max_contact_force",
-    "coordination_number", "broken_bonds", "energy", "balance_error_relative",
+    "height",
+    "start_time",
+    "duration",
+    "settlement",
+    "lateral_displacement",
+    "circumference_change",
+    "lateral",
+    "peak_impact_force",
+    "peak_impact_force_raw",
+    "n_contacts",
+    "max_contact_force",
+    "coordination_number",
+    "broken_bonds",
+    "energy",
+    "balance_error_relative",
 ];
 
 pub(super) fn register(r: &mut Registry<Session>) {
@@ -80,30 +92,54 @@ pub(super) fn register(r: &mut Registry<Session>) {
     r.add_function(last("drop.count", "drops completed", ArgKind::Number(Dim::NONE), |s, _, _| {
         Ok(Value::scalar(s.drops.records.len() as f64))
     }));
-    r.add_function(last("drop.settlement", "plate settlement after the last drop [m]", ArgKind::Number(Dim::LENGTH), |s, _, _| {
-        Ok(Value::num(last_record(s).settlement, Dim::LENGTH))
-    }));
-    r.add_function(last("drop.lateral", "lateral displacement L_d after the last drop [m]", ArgKind::Number(Dim::LENGTH), |s, _, _| {
-        Ok(Value::num(last_record(s).lateral_displacement, Dim::LENGTH))
-    }));
-    r.add_function(last("drop.peak_force", "peak impact force of the last drop [N]", ArgKind::Number(Dim::FORCE), |s, _, _| {
-        Ok(Value::num(last_record(s).peak_impact_force, Dim::FORCE))
-    }));
-    r.add_function(last("drop.max_contact_force", "largest contact force after the last drop [N]", ArgKind::Number(Dim::FORCE), |s, _, _| {
-        Ok(Value::num(last_record(s).max_contact_force, Dim::FORCE))
-    }));
-    r.add_function(last("drop.contacts", "contacts in the sample after the last drop", ArgKind::Number(Dim::NONE), |s, _, _| {
-        Ok(Value::scalar(last_record(s).n_contacts))
-    }));
-    r.add_function(last("drop.coordination", "coordination number after the last drop", ArgKind::Number(Dim::NONE), |s, _, _| {
-        Ok(Value::scalar(last_record(s).coordination_number))
-    }));
-    r.add_function(last("drop.work", "work supplied during the last drop W_ext [J]", ArgKind::Number(Dim::ENERGY), |s, _, _| {
-        Ok(Value::num(last_record(s).energy.w_ext, Dim::ENERGY))
-    }));
-    r.add_function(last("drop.duration", "simulated duration of the last drop [s]", ArgKind::Number(Dim::TIME), |s, _, _| {
-        Ok(Value::num(last_record(s).duration, Dim::TIME))
-    }));
+    r.add_function(last(
+        "drop.settlement",
+        "plate settlement after the last drop [m]",
+        ArgKind::Number(Dim::LENGTH),
+        |s, _, _| Ok(Value::num(last_record(s).settlement, Dim::LENGTH)),
+    ));
+    r.add_function(last(
+        "drop.lateral",
+        "lateral displacement L_d after the last drop [m]",
+        ArgKind::Number(Dim::LENGTH),
+        |s, _, _| Ok(Value::num(last_record(s).lateral_displacement, Dim::LENGTH)),
+    ));
+    r.add_function(last(
+        "drop.peak_force",
+        "peak impact force of the last drop [N]",
+        ArgKind::Number(Dim::FORCE),
+        |s, _, _| Ok(Value::num(last_record(s).peak_impact_force, Dim::FORCE)),
+    ));
+    r.add_function(last(
+        "drop.max_contact_force",
+        "largest contact force after the last drop [N]",
+        ArgKind::Number(Dim::FORCE),
+        |s, _, _| Ok(Value::num(last_record(s).max_contact_force, Dim::FORCE)),
+    ));
+    r.add_function(last(
+        "drop.contacts",
+        "contacts in the sample after the last drop",
+        ArgKind::Number(Dim::NONE),
+        |s, _, _| Ok(Value::scalar(last_record(s).n_contacts)),
+    ));
+    r.add_function(last(
+        "drop.coordination",
+        "coordination number after the last drop",
+        ArgKind::Number(Dim::NONE),
+        |s, _, _| Ok(Value::scalar(last_record(s).coordination_number)),
+    ));
+    r.add_function(last(
+        "drop.work",
+        "work supplied during the last drop W_ext [J]",
+        ArgKind::Number(Dim::ENERGY),
+        |s, _, _| Ok(Value::num(last_record(s).energy.w_ext, Dim::ENERGY)),
+    ));
+    r.add_function(last(
+        "drop.duration",
+        "simulated duration of the last drop [s]",
+        ArgKind::Number(Dim::TIME),
+        |s, _, _| Ok(Value::num(last_record(s).duration, Dim::TIME)),
+    ));
 }
 
 fn last_record(s: &Session) -> DropRecord {
@@ -186,13 +222,18 @@ fn parse(it: &Interp, a: &Args) -> Result<DropSpec, RuntimeError> {
     let hammer = named_body(it, a, "hammer")?;
     let plate = named_body(it, a, "plate")?;
     if hammer == plate {
-        return Err(err("impact::arg::combination", "the hammer and the plate must be different bodies").at(a.span("plate")));
+        return Err(
+            err("impact::arg::combination", "the hammer and the plate must be different bodies").at(a.span("plate"))
+        );
     }
     if it.host.world.dt() <= 0.0 {
-        return Err(err("impact::drop::no_timestep", "a drop needs a time step").with_help("use `timestep auto` or `timestep fix`"));
+        return Err(err("impact::drop::no_timestep", "a drop needs a time step")
+            .with_help("use `timestep auto` or `timestep fix`"));
     }
     if it.host.world.gravity().z >= 0.0 {
-        return Err(err("impact::drop::no_gravity", "a drop needs gravity pointing down (negative z)").at(a.command_span()));
+        return Err(
+            err("impact::drop::no_gravity", "a drop needs gravity pointing down (negative z)").at(a.command_span())
+        );
     }
     Ok(DropSpec {
         hammer,
@@ -238,7 +279,10 @@ fn reference(s: &Session, spec: &DropSpec, include: &[bool]) -> Result<DropRefer
     let p = s.world.rigid_body(spec.plate).map(|b| b.position).unwrap_or_default();
     let w = &s.world;
     let outline = Outline::of_sample(w.positions(), w.radii(), include, [p.x, p.y]).ok_or_else(|| {
-        err("impact::drop::no_sample", "there is no sample under the plate: no sphere besides the hammer's and the plate's")
+        err(
+            "impact::drop::no_sample",
+            "there is no sample under the plate: no sphere besides the hammer's and the plate's",
+        )
     })?;
     Ok(DropReference { plate_z: p.z, outline, band_radii: outline.band_radii(w.positions(), w.radii(), include) })
 }
@@ -365,16 +409,17 @@ struct DropPeaks {
 fn run_drop(it: &mut Interp, spec: &DropSpec, impact_energy: f64, t0: f64) -> Result<DropPeaks, RuntimeError> {
     let dt = it.host.world.dt();
     let every = ((1.0 / (spec.rate * dt)).floor() as u64).max(1);
-    let filter = match spec.filter {
-        Some(fc) => Some(
-            Butterworth::lowpass(4, fc, 1.0 / (every as f64 * dt))
-                .map_err(|e| err("impact::drop::filter", e.to_string()).with_help("lower the cutoff or raise `rate`"))?,
-        ),
-        None => None,
-    };
+    let filter =
+        match spec.filter {
+            Some(fc) => Some(Butterworth::lowpass(4, fc, 1.0 / (every as f64 * dt)).map_err(|e| {
+                err("impact::drop::filter", e.to_string()).with_help("lower the cutoff or raise `rate`")
+            })?),
+            None => None,
+        };
     it.host.drops.samples.clear();
     let (mut peak_raw, mut max_ke, mut max_strain) = (0.0f64, 0.0f64, 0.0f64);
-    let hammer_weight = it.host.world.rigid_body(spec.hammer).map(|b| b.mass()).unwrap_or(0.0) * it.host.world.gravity().norm();
+    let hammer_weight =
+        it.host.world.rigid_body(spec.hammer).map(|b| b.mass()).unwrap_or(0.0) * it.host.world.gravity().norm();
     // Time since when the settle test has held without a break [s].
     let mut quiet_since: Option<f64> = None;
     let (mut loaded, mut caught) = (false, false);
@@ -492,15 +537,22 @@ fn write_drop(it: &mut Interp, record: &DropRecord) -> Result<(), RuntimeError> 
         let expr = it.host.drop_probes[k].expr.clone();
         let v = it.eval_deferred(&expr)?;
         let Value::Num(x, dim) = v else {
-            return Err(err("impact::history::not_number", format!("drop probe `{}` gave {}, not a number", it.host.drop_probes[k].name, v.describe()))
-                .at(expr.span));
+            return Err(err(
+                "impact::history::not_number",
+                format!("drop probe `{}` gave {}, not a number", it.host.drop_probes[k].name, v.describe()),
+            )
+            .at(expr.span));
         };
         let p = &mut it.host.drop_probes[k];
         let units = dim.unit_symbol();
         match &p.units {
             None => p.units = Some(units.clone()),
             Some(u) if *u != units => {
-                return Err(err("impact::history::units_changed", format!("drop probe `{}` changed unit from {u} to {units}", p.name)).at(expr.span));
+                return Err(err(
+                    "impact::history::units_changed",
+                    format!("drop probe `{}` changed unit from {u} to {units}", p.name),
+                )
+                .at(expr.span));
             }
             Some(_) => {}
         }
@@ -532,7 +584,9 @@ fn drop_probe(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
             .with_help("use letters, digits, `_`, `-`, `.`, and none of the built-in /drops/ names"));
     }
     if it.host.drop_probes.iter().any(|p| p.name == name) {
-        return Err(err("impact::history::duplicate", format!("a drop probe named `{name}` exists already")).at(a.span("name")));
+        return Err(
+            err("impact::history::duplicate", format!("a drop probe named `{name}` exists already")).at(a.span("name"))
+        );
     }
     let expr = a.expr("value").cloned().expect("`value` is a required expression");
     it.host.drop_probes.push(DropProbe { name, expr, units: None });

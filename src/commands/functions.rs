@@ -3,7 +3,7 @@
 
 use crate::session::Session;
 use impact_dem::Vec3;
-use impact_lang::{ArgKind, FunctionSpec, ParamSpec, Registry, RuntimeError, Span, Value, Dim};
+use impact_lang::{ArgKind, Dim, FunctionSpec, ParamSpec, Registry, RuntimeError, Span, Value};
 
 pub(super) fn register(r: &mut Registry<Session>) {
     let num = |d: Dim| ArgKind::Number(d);
@@ -15,16 +15,27 @@ pub(super) fn register(r: &mut Registry<Session>) {
         returns,
         run,
     };
-    r.add_function(scalar("mech.time", "simulated time [s]", num(Dim::TIME), |s, _, _| Ok(Value::num(s.world.time(), Dim::TIME))));
-    r.add_function(scalar("mech.step", "steps taken", num(Dim::NONE), |s, _, _| Ok(Value::scalar(s.world.step_count() as f64))));
-    r.add_function(scalar("mech.dt", "the time step [s]", num(Dim::TIME), |s, _, _| Ok(Value::num(s.world.dt(), Dim::TIME))));
+    r.add_function(scalar("mech.time", "simulated time [s]", num(Dim::TIME), |s, _, _| {
+        Ok(Value::num(s.world.time(), Dim::TIME))
+    }));
+    r.add_function(scalar("mech.step", "steps taken", num(Dim::NONE), |s, _, _| {
+        Ok(Value::scalar(s.world.step_count() as f64))
+    }));
+    r.add_function(scalar("mech.dt", "the time step [s]", num(Dim::TIME), |s, _, _| {
+        Ok(Value::num(s.world.dt(), Dim::TIME))
+    }));
     r.add_function(scalar("mech.ratio", "mean unbalanced-force ratio (PFC)", num(Dim::NONE), |s, _, _| {
         Ok(Value::scalar(s.world.unbalanced_ratio()))
     }));
-    r.add_function(scalar("mech.critical_dt", "critical time step estimate (spheres sqrt(m/k), rigid bodies 1/omega of their stiffest mode) [s]", num(Dim::TIME), |s, _, _| {
-        Ok(Value::num(s.world.critical_timestep().0, Dim::TIME))
+    r.add_function(scalar(
+        "mech.critical_dt",
+        "critical time step estimate (spheres sqrt(m/k), rigid bodies 1/omega of their stiffest mode) [s]",
+        num(Dim::TIME),
+        |s, _, _| Ok(Value::num(s.world.critical_timestep().0, Dim::TIME)),
+    ));
+    r.add_function(scalar("ball.count", "number of spheres", num(Dim::NONE), |s, _, _| {
+        Ok(Value::scalar(s.world.sphere_count() as f64))
     }));
-    r.add_function(scalar("ball.count", "number of spheres", num(Dim::NONE), |s, _, _| Ok(Value::scalar(s.world.sphere_count() as f64))));
     r.add_function(per_ball("ball.pos", "centre of sphere `id` [m]", ArgKind::Vec3(Dim::LENGTH), |s, a, sp| {
         let i = ball(s, a, sp)?;
         Ok(vec(s.world.positions()[i], Dim::LENGTH))
@@ -33,10 +44,15 @@ pub(super) fn register(r: &mut Registry<Session>) {
         let i = ball(s, a, sp)?;
         Ok(vec(s.world.velocities()[i], Dim::VELOCITY))
     }));
-    r.add_function(per_ball("ball.spin", "angular velocity of sphere `id` [rad/s]", ArgKind::Vec3(Dim::FREQUENCY), |s, a, sp| {
-        let i = ball(s, a, sp)?;
-        Ok(vec(s.world.angular_velocities()[i], Dim::FREQUENCY))
-    }));
+    r.add_function(per_ball(
+        "ball.spin",
+        "angular velocity of sphere `id` [rad/s]",
+        ArgKind::Vec3(Dim::FREQUENCY),
+        |s, a, sp| {
+            let i = ball(s, a, sp)?;
+            Ok(vec(s.world.angular_velocities()[i], Dim::FREQUENCY))
+        },
+    ));
     r.add_function(per_ball("ball.radius", "radius of sphere `id` [m]", num(Dim::LENGTH), |s, a, sp| {
         let i = ball(s, a, sp)?;
         Ok(Value::num(s.world.radii()[i], Dim::LENGTH))
@@ -48,10 +64,15 @@ pub(super) fn register(r: &mut Registry<Session>) {
     r.add_function(scalar("ball.total_mass", "mass of all spheres [kg]", num(Dim::MASS), |s, _, _| {
         Ok(Value::num(s.world.masses().iter().sum(), Dim::MASS))
     }));
-    r.add_function(per_ball("ball.force", "contact + body force on sphere `id` at the last step [N]", ArgKind::Vec3(Dim::FORCE), |s, a, sp| {
-        let i = ball(s, a, sp)?;
-        Ok(vec(s.world.forces()[i], Dim::FORCE))
-    }));
+    r.add_function(per_ball(
+        "ball.force",
+        "contact + body force on sphere `id` at the last step [N]",
+        ArgKind::Vec3(Dim::FORCE),
+        |s, a, sp| {
+            let i = ball(s, a, sp)?;
+            Ok(vec(s.world.forces()[i], Dim::FORCE))
+        },
+    ));
     r.add_function(scalar("contact.count", "sphere-sphere contacts", num(Dim::NONE), |s, _, _| {
         Ok(Value::scalar(s.world.pair_contact_count() as f64))
     }));
@@ -98,9 +119,12 @@ pub(super) fn register(r: &mut Registry<Session>) {
     r.add_function(joules("energy.work", "work of gravity and walls, accumulated [J]", |s, _, _| {
         Ok(Value::num(s.world.energy().external_work(), Dim::ENERGY))
     }));
-    r.add_function(scalar("energy.error", "energy balance error relative to the energy supplied [-]", num(Dim::NONE), |s, _, _| {
-        Ok(Value::scalar(s.world.energy().balance_error()))
-    }));
+    r.add_function(scalar(
+        "energy.error",
+        "energy balance error relative to the energy supplied [-]",
+        num(Dim::NONE),
+        |s, _, _| Ok(Value::scalar(s.world.energy().balance_error())),
+    ));
 }
 
 fn ball(s: &Session, args: &[Value], span: Span) -> Result<usize, RuntimeError> {
@@ -109,7 +133,11 @@ fn ball(s: &Session, args: &[Value], span: Span) -> Result<usize, RuntimeError> 
     if id >= 1.0 && id <= n as f64 && id.fract() == 0.0 {
         Ok(id as usize - 1)
     } else {
-        Err(RuntimeError::new("impact::engine::unknown_id", format!("no sphere with id {id} (there are {n}; ids start at 1)")).at(span))
+        Err(RuntimeError::new(
+            "impact::engine::unknown_id",
+            format!("no sphere with id {id} (there are {n}; ids start at 1)"),
+        )
+        .at(span))
     }
 }
 

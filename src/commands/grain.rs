@@ -8,8 +8,7 @@ use impact_dem::trimesh::TriMesh;
 use impact_dem::{BodyId, BondParamsId, MaterialId, Vec3};
 use impact_grains::{FillParams, GrainTemplate, random_orientation};
 use impact_lang::{
-    ArgKind, ArgSpec, Args, CommandSpec, Dim, FunctionSpec, Interpreter, ParamSpec, Registry, RuntimeError, Span,
-    Value,
+    ArgKind, ArgSpec, Args, CommandSpec, Dim, FunctionSpec, Interpreter, ParamSpec, Registry, RuntimeError, Span, Value,
 };
 use nalgebra::UnitQuaternion;
 use std::collections::BTreeMap;
@@ -141,7 +140,8 @@ fn template<'a>(templates: &'a BTreeMap<String, GrainTemplate>, name: &str) -> R
         } else {
             format!("known templates: {}", known.join(", "))
         };
-        RuntimeError::new("impact::grain::unknown_template", format!("no grain template named `{name}`")).with_help(help)
+        RuntimeError::new("impact::grain::unknown_template", format!("no grain template named `{name}`"))
+            .with_help(help)
     })
 }
 
@@ -158,11 +158,23 @@ pub(super) fn register(r: &mut Registry<Session>) {
         args: vec![
             ArgSpec::positional("name", ArgKind::Name, "the template's name"),
             ArgSpec::key("mesh", ArgKind::Str, "mesh file (.stl or .obj), relative to the script").required(),
-            ArgSpec::key("scale", ArgKind::Number(Dim::NONE), "factor applied to the mesh coordinates (0.001 for mm)").default("1"),
+            ArgSpec::key("scale", ArgKind::Number(Dim::NONE), "factor applied to the mesh coordinates (0.001 for mm)")
+                .default("1"),
             ArgSpec::key("spheres", ArgKind::Integer, "largest number of spheres").required(),
-            ArgSpec::key("min_radius", ArgKind::Number(Dim::LENGTH), "smallest sphere radius placed (at the mesh's size)").required(),
-            ArgSpec::key("overlap", ArgKind::Number(Dim::NONE), "how deep a sphere may reach into an earlier one, fraction of its radius, in [0, 1)").default("0.5"),
-            ArgSpec::key("resolution", ArgKind::Integer, "voxels along the longest side of the mesh's box (8 to 400)").default("64"),
+            ArgSpec::key(
+                "min_radius",
+                ArgKind::Number(Dim::LENGTH),
+                "smallest sphere radius placed (at the mesh's size)",
+            )
+            .required(),
+            ArgSpec::key(
+                "overlap",
+                ArgKind::Number(Dim::NONE),
+                "how deep a sphere may reach into an earlier one, fraction of its radius, in [0, 1)",
+            )
+            .default("0.5"),
+            ArgSpec::key("resolution", ArgKind::Integer, "voxels along the longest side of the mesh's box (8 to 400)")
+                .default("64"),
         ],
         run: grain_template,
     });
@@ -174,13 +186,26 @@ pub(super) fn register(r: &mut Registry<Session>) {
         args: vec![
             ArgSpec::key("template", ArgKind::Name, "template name (`grain template`)").required(),
             ArgSpec::key("at", ArgKind::Vec3(Dim::LENGTH), "where the mesh centroid goes").required(),
-            ArgSpec::key("size", ArgKind::Number(Dim::LENGTH), "sieve size (intermediate dimension) of the grain").required(),
-            ArgSpec::key("orientation", ArgKind::Choice(&["random", "fixed"]), "`random` (seeded) or `fixed` (by `angles`, the default)").default("\"fixed\""),
-            ArgSpec::key("angles", ArgKind::Vec3(Dim::NONE), "roll, pitch, yaw of the template [rad; write deg]").default("(0, 0, 0)"),
+            ArgSpec::key("size", ArgKind::Number(Dim::LENGTH), "sieve size (intermediate dimension) of the grain")
+                .required(),
+            ArgSpec::key(
+                "orientation",
+                ArgKind::Choice(&["random", "fixed"]),
+                "`random` (seeded) or `fixed` (by `angles`, the default)",
+            )
+            .default("\"fixed\""),
+            ArgSpec::key("angles", ArgKind::Vec3(Dim::NONE), "roll, pitch, yaw of the template [rad; write deg]")
+                .default("(0, 0, 0)"),
             ArgSpec::key("kind", ArgKind::Choice(&["rigid", "bonded"]), "rigid clump or bonded cluster").required(),
             ArgSpec::key("material", ArgKind::Name, "material of the member spheres").required(),
-            ArgSpec::key("bond", ArgKind::Name, "bond property name (`bond property`), needed by `kind bonded`").optional(),
-            ArgSpec::key("gap", ArgKind::Number(Dim::LENGTH), "members whose surfaces are at most this far apart are bonded").default("0 m"),
+            ArgSpec::key("bond", ArgKind::Name, "bond property name (`bond property`), needed by `kind bonded`")
+                .optional(),
+            ArgSpec::key(
+                "gap",
+                ArgKind::Number(Dim::LENGTH),
+                "members whose surfaces are at most this far apart are bonded",
+            )
+            .default("0 m"),
             ArgSpec::key("name", ArgKind::Name, "body name of a rigid grain (for `body.pos`)").optional(),
         ],
         run: grain_create,
@@ -270,7 +295,11 @@ fn placed_index(s: &Session, args: &[Value], span: Span) -> Result<usize, Runtim
     if n >= 1.0 && n <= count as f64 && n.fract() == 0.0 {
         Ok(n as usize - 1)
     } else {
-        Err(RuntimeError::new("impact::engine::unknown_id", format!("no grain number {n} (there are {count}; numbers start at 1)")).at(span))
+        Err(RuntimeError::new(
+            "impact::engine::unknown_id",
+            format!("no grain number {n} (there are {count}; numbers start at 1)"),
+        )
+        .at(span))
     }
 }
 
@@ -281,8 +310,11 @@ fn placed<'a>(s: &'a Session, args: &[Value], span: Span) -> Result<&'a Grain, R
 fn grain_template(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
     let name = a.name("name").to_string();
     if it.host.templates.contains_key(&name) {
-        return Err(RuntimeError::new("impact::grain::duplicate_template", format!("a grain template named `{name}` exists already"))
-            .at(a.span("name")));
+        return Err(RuntimeError::new(
+            "impact::grain::duplicate_template",
+            format!("a grain template named `{name}` exists already"),
+        )
+        .at(a.span("name")));
     }
     let path = it.host.script_dir.join(a.str("mesh"));
     let mut mesh = TriMesh::read(&path).map_err(|e| {
@@ -352,14 +384,8 @@ fn grain_create(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
         let [rx, ry, rz] = a.vec3("angles");
         UnitQuaternion::from_euler_angles(rx, ry, rz)
     };
-    let grain = NewGrain {
-        template: a.name("template"),
-        at: v3(a.vec3("at")),
-        size: a.f64("size"),
-        rotation,
-        kind,
-        material,
-    };
+    let grain =
+        NewGrain { template: a.name("template"), at: v3(a.vec3("at")), size: a.f64("size"), rotation, kind, material };
     let id = place_grain(&mut it.host, &grain).map_err(|e| e.at(a.command_span()))?;
     if let (Some(n), Some(body)) = (name, it.host.grains[id.0 as usize].body) {
         it.host.bodies.insert(n, body);

@@ -54,9 +54,12 @@ pub(super) fn register(r: &mut Registry<Session>) {
 fn material(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
     let name = a.name("name").to_string();
     if it.host.materials.contains_key(&name) {
-        return Err(RuntimeError::new("impact::engine::duplicate_material", format!("material `{name}` is already defined"))
-            .at(a.span("name"))
-            .with_help("give the new material another name"));
+        return Err(RuntimeError::new(
+            "impact::engine::duplicate_material",
+            format!("material `{name}` is already defined"),
+        )
+        .at(a.span("name"))
+        .with_help("give the new material another name"));
     }
     let m = Material {
         density: a.f64("density"),

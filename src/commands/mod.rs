@@ -88,7 +88,10 @@ pub const ENGINE_CODES: &[(&str, &str)] = &[
     ("impact::output::write", "the results file could not be written"),
     ("impact::sample::exists", "`sample generate` ran already (one sample per run)"),
     ("impact::sample::file", "a sample file that cannot be written or read, or does not match the script's templates"),
-    ("impact::sample::generation", "a sample could not be generated or compacted (names the stage and the void ratio reached)"),
+    (
+        "impact::sample::generation",
+        "a sample could not be generated or compacted (names the stage and the void ratio reached)",
+    ),
     ("impact::sample::gradation", "an unknown or malformed sieve table or grading name"),
     ("impact::sample::kind", "an unknown grain kind for `sample generate`"),
     ("impact::sample::none", "a `sample.*` query before `sample generate`"),
@@ -134,10 +137,9 @@ pub fn engine_error(e: DemError) -> RuntimeError {
             "impact::engine::left_domain",
             "a sphere escaped: check the walls, or enlarge the domain with `domain min ... max ...`",
         ),
-        DemError::TimestepTooLarge { .. } => (
-            "impact::engine::timestep",
-            "use `timestep auto` or a fixed step below the critical one",
-        ),
+        DemError::TimestepTooLarge { .. } => {
+            ("impact::engine::timestep", "use `timestep auto` or a fixed step below the critical one")
+        }
         DemError::InvalidParameter { .. } => ("impact::engine::parameter", "check the value's range"),
         DemError::UnknownId { .. } => ("impact::engine::unknown_id", "ids are 1-based and must exist"),
         DemError::GenerationFailed { .. } => (

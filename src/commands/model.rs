@@ -17,7 +17,11 @@ pub(super) fn register(r: &mut Registry<Session>) {
     r.add_command(CommandSpec {
         path: "gravity",
         doc: "Gravitational acceleration acting on every body.",
-        args: vec![ArgSpec::positional("g", ArgKind::Vec3(Dim::ACCELERATION), "acceleration vector, e.g. (0, 0, -9.81) m/s^2")],
+        args: vec![ArgSpec::positional(
+            "g",
+            ArgKind::Vec3(Dim::ACCELERATION),
+            "acceleration vector, e.g. (0, 0, -9.81) m/s^2",
+        )],
         run: gravity,
     });
     r.add_command(CommandSpec {
@@ -77,8 +81,11 @@ fn gravity(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
 fn domain(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
     let (lo, hi) = (a.vec3("min"), a.vec3("max"));
     if (0..3).any(|k| lo[k] >= hi[k]) {
-        return Err(RuntimeError::new("impact::arg::range", "the domain's min corner must be below its max corner on every axis")
-            .at(a.span("max")));
+        return Err(RuntimeError::new(
+            "impact::arg::range",
+            "the domain's min corner must be below its max corner on every axis",
+        )
+        .at(a.span("max")));
     }
     it.host.world.settings.domain = Some((v3(lo), v3(hi)));
     Ok(())
@@ -164,7 +171,11 @@ fn after_steps(it: &mut Interp) -> Result<(), RuntimeError> {
         let Value::Num(v, dim) = value else {
             return Err(RuntimeError::new(
                 "impact::history::not_number",
-                format!("history `{}` must be a number, its expression gave {}", it.host.histories[k].name, value.describe()),
+                format!(
+                    "history `{}` must be a number, its expression gave {}",
+                    it.host.histories[k].name,
+                    value.describe()
+                ),
             )
             .at(expr.span));
         };
@@ -187,7 +198,6 @@ fn after_steps(it: &mut Interp) -> Result<(), RuntimeError> {
         it.fire("cycle", &[Value::scalar(step as f64)])?;
     }
     super::bond::fire_breaks(it)
-
 }
 
 /// Writes pending results; an output failure stops the run.

@@ -5,12 +5,11 @@
 
 use super::grain::{Grain, GrainKind, NewGrain, add_cluster, place_grain};
 use super::{engine_error, v3};
+use crate::output::sample_file::SampleRecord;
 use crate::session::Session;
 use impact_dem::trimesh::TriMesh;
 use impact_dem::{ModelKind, PairLaw, Vec3};
-use crate::output::sample_file::SampleRecord;
 use impact_grains::GrainPlacement;
-use std::ops::Range;
 use impact_grains::{
     Envelope, FillParams, PackingTemplate, Sample, SampleSpec, SieveTable, fill_mesh, generate_sample, percent_passing,
     scaled_clump, with_rest_damping,
@@ -18,6 +17,7 @@ use impact_grains::{
 use impact_lang::{
     ArgKind, ArgSpec, Args, CommandSpec, Dim, FunctionSpec, Interpreter, ParamSpec, Registry, RuntimeError, Span, Value,
 };
+use std::ops::Range;
 
 type Interp = Interpreter<Session>;
 
@@ -50,7 +50,8 @@ pub(super) fn register(r: &mut Registry<Session>) {
         args: vec![
             ArgSpec::positional("name", ArgKind::Name, "the curve's name"),
             ArgSpec::key("sizes", ArgKind::List(&ArgKind::Number(Dim::LENGTH)), "sieve apertures").required(),
-            ArgSpec::key("passing", ArgKind::List(&ArgKind::Number(Dim::NONE)), "percent passing at each sieve [%]").required(),
+            ArgSpec::key("passing", ArgKind::List(&ArgKind::Number(Dim::NONE)), "percent passing at each sieve [%]")
+                .required(),
         ],
         run: sieve,
     });
@@ -106,9 +107,12 @@ pub(super) fn register(r: &mut Registry<Session>) {
             Ok(Value::scalar(current_void_ratio(s, st)))
         },
     ));
-    r.add_function(scalar("sample.grains", "number of grains of the generated sample", ArgKind::Number(Dim::NONE), |s, _, sp| {
-        Ok(Value::scalar(state(s, sp)?.spheres.len() as f64))
-    }));
+    r.add_function(scalar(
+        "sample.grains",
+        "number of grains of the generated sample",
+        ArgKind::Number(Dim::NONE),
+        |s, _, sp| Ok(Value::scalar(state(s, sp)?.spheres.len() as f64)),
+    ));
     r.add_function(scalar(
         "sample.solid_volume",
         "sum of the grains' mesh volumes [m^3]",
@@ -191,7 +195,9 @@ fn templates(it: &Interp, a: &Args) -> Result<(Vec<PackingTemplate>, Option<Vec<
         (true, false) => {
             let names: Vec<String> = a.list("templates").iter().filter_map(Value::as_str).map(str::to_string).collect();
             if names.is_empty() {
-                return Err(RuntimeError::new("impact::arg::range", "give at least one template").at(a.span("templates")));
+                return Err(
+                    RuntimeError::new("impact::arg::range", "give at least one template").at(a.span("templates"))
+                );
             }
             let mut out = Vec::with_capacity(names.len());
             for n in &names {
@@ -204,7 +210,10 @@ fn templates(it: &Interp, a: &Args) -> Result<(Vec<PackingTemplate>, Option<Vec<
             Ok((out, Some(names)))
         }
         (false, true) => Ok((mesh_templates(it, a)?, None)),
-        _ => Err(RuntimeError::new("impact::arg::combination", "give either `meshes` or `templates`").at(a.command_span())),
+        _ => {
+            Err(RuntimeError::new("impact::arg::combination", "give either `meshes` or `templates`")
+                .at(a.command_span()))
+        }
     }
 }
 
@@ -239,7 +248,9 @@ fn mesh_templates(it: &Interp, a: &Args) -> Result<Vec<PackingTemplate>, Runtime
 
 fn spec(it: &Interp, a: &Args, material: impact_dem::MaterialId) -> Result<SampleSpec, RuntimeError> {
     let w = &it.host.world;
-    let m = *w.material(material).ok_or_else(|| RuntimeError::new("impact::engine::unknown_material", "no such material"))?;
+    let m = *w
+        .material(material)
+        .ok_or_else(|| RuntimeError::new("impact::engine::unknown_material", "no such material"))?;
     let model = match w.pair_law(material, material).map_err(engine_error)? {
         PairLaw::Linear { .. } => ModelKind::Linear,
         PairLaw::Hertz { .. } => ModelKind::HertzMindlin,
@@ -260,9 +271,12 @@ fn spec(it: &Interp, a: &Args, material: impact_dem::MaterialId) -> Result<Sampl
     if let Some(d) = spec.stage_damping
         && !(0.0..1.0).contains(&d)
     {
-        return Err(RuntimeError::new("impact::arg::range", format!("stage damping {d}: a local damping coefficient is in [0, 1)"))
-            .at(a.span("stage_damping"))
-            .with_help("the paper's local damping is 0.7; 0.3 rests the soft stages faster (docs/grains.md)"));
+        return Err(RuntimeError::new(
+            "impact::arg::range",
+            format!("stage damping {d}: a local damping coefficient is in [0, 1)"),
+        )
+        .at(a.span("stage_damping"))
+        .with_help("the paper's local damping is 0.7; 0.3 rests the soft stages faster (docs/grains.md)"));
     }
     spec.calm = a.flag("calm");
     spec.trace = a.flag("trace");
@@ -270,9 +284,12 @@ fn spec(it: &Interp, a: &Args, material: impact_dem::MaterialId) -> Result<Sampl
     spec.max_steps = u64::try_from(a.int("max_steps")).unwrap_or(0);
     spec.ramp_steps = u64::try_from(a.int("ramp_steps")).unwrap_or(0);
     spec.shake_cycles = u64::try_from(a.int("shake_cycles")).map_err(|_| {
-        RuntimeError::new("impact::arg::range", format!("shake_cycles {}: a number of cycles is >= 0", a.int("shake_cycles")))
-            .at(a.span("shake_cycles"))
-            .with_help("0 = no shaking; 25 cycles at 25 Hz shake the mould for one second")
+        RuntimeError::new(
+            "impact::arg::range",
+            format!("shake_cycles {}: a number of cycles is >= 0", a.int("shake_cycles")),
+        )
+        .at(a.span("shake_cycles"))
+        .with_help("0 = no shaking; 25 cycles at 25 Hz shake the mould for one second")
     })?;
     spec.shake_amplitude = a.f64("shake_amplitude");
     spec.shake_frequency = a.f64("shake_frequency");
@@ -314,7 +331,12 @@ fn generate(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
 
 /// The grain material's contacts in the session's world get the rest dashpots (normal and
 /// shear ratio `beta`, never below the material's own; a pulling normal dashpot force is cut).
-fn keep_rest_damping(it: &mut Interp, a: &Args, material: impact_dem::MaterialId, beta: f64) -> Result<(), RuntimeError> {
+fn keep_rest_damping(
+    it: &mut Interp,
+    a: &Args,
+    material: impact_dem::MaterialId,
+    beta: f64,
+) -> Result<(), RuntimeError> {
     let w = &mut it.host.world;
     let law = with_rest_damping(w.pair_law(material, material).map_err(engine_error)?, beta);
     w.set_pair_law(material, material, law).map_err(|e| engine_error(e).at(a.span("keep_rest_damping")))
@@ -327,7 +349,9 @@ pub(super) fn grain_kind(it: &Interp, a: &Args) -> Result<GrainKind, RuntimeErro
         "rigid" => Ok(GrainKind::Rigid),
         "bonded" => {
             let Some(bond) = a.opt_str("bond") else {
-                return Err(RuntimeError::new("impact::arg::combination", "bonded grains need `bond NAME`").at(a.span("kind")));
+                return Err(
+                    RuntimeError::new("impact::arg::combination", "bonded grains need `bond NAME`").at(a.span("kind"))
+                );
             };
             let bond = it.host.bond_property(bond).map_err(|e| e.at(a.span("bond")))?;
             Ok(GrainKind::Bonded { bond, gap: a.f64("gap") })
@@ -352,7 +376,12 @@ pub(super) struct Placement {
 /// Adds the grains of `record` at their poses (offset by `p.base`): through `place_grain` when
 /// the record names `grain template`s (rigid clumps or bonded clusters), else as rigid clumps of
 /// its own templates.
-pub(super) fn place_record(it: &mut Interp, a: &Args, record: SampleRecord, p: Placement) -> Result<SampleState, RuntimeError> {
+pub(super) fn place_record(
+    it: &mut Interp,
+    a: &Args,
+    record: SampleRecord,
+    p: Placement,
+) -> Result<SampleState, RuntimeError> {
     let mut st = SampleState {
         base: p.base,
         radius: record.mould_radius,
@@ -371,7 +400,13 @@ pub(super) fn place_record(it: &mut Interp, a: &Args, record: SampleRecord, p: P
 
 /// Adds the grains at rest through `place_grain` (rigid clumps or bonded clusters of the
 /// named templates).
-fn place_templates(it: &mut Interp, a: &Args, names: &[String], st: &mut SampleState, p: Placement) -> Result<(), RuntimeError> {
+fn place_templates(
+    it: &mut Interp,
+    a: &Args,
+    names: &[String],
+    st: &mut SampleState,
+    p: Placement,
+) -> Result<(), RuntimeError> {
     for k in 0..st.record.grains.len() {
         let g: GrainPlacement = st.record.grains[k];
         let grain = NewGrain {
@@ -403,7 +438,10 @@ fn place(it: &mut Interp, st: &mut SampleState, p: Placement) -> Result<(), Runt
         let first = it.host.world.sphere_count();
         match p.kind {
             GrainKind::Rigid => {
-                it.host.world.add_clump(&clump, p.base + g.position, g.orientation, p.material).map_err(engine_error)?;
+                it.host
+                    .world
+                    .add_clump(&clump, p.base + g.position, g.orientation, p.material)
+                    .map_err(engine_error)?;
             }
             GrainKind::Bonded { bond, gap } => {
                 let t = &st.record.templates[g.template];
@@ -467,7 +505,12 @@ fn report(it: &mut Interp, s: &Sample, spec: &SampleSpec) -> Result<(), RuntimeE
         s.loose_void_ratio,
         s.ratio,
     ))?;
-    let rows: Vec<String> =
-        s.passing.sizes().iter().zip(s.passing.passing()).map(|(d, p)| format!("{:.1} mm {:.1} %", d * 1e3, p)).collect();
+    let rows: Vec<String> = s
+        .passing
+        .sizes()
+        .iter()
+        .zip(s.passing.passing())
+        .map(|(d, p)| format!("{:.1} mm {:.1} %", d * 1e3, p))
+        .collect();
     it.print_line(&format!("sample passing: {}", rows.join(", ")))
 }

@@ -38,7 +38,9 @@ pub(super) fn register(r: &mut Registry<Session>) {
 fn file_error(e: SampleFileError) -> RuntimeError {
     let help = match &e {
         SampleFileError::Write { .. } => "check that the directory exists and is writable",
-        SampleFileError::Read { .. } => "paths are relative to the script's directory; write the file with `sample save`",
+        SampleFileError::Read { .. } => {
+            "paths are relative to the script's directory; write the file with `sample save`"
+        }
         SampleFileError::Format { .. } => "give a file written by `sample save` (results files are not sample files)",
     };
     RuntimeError::new("impact::sample::file", e.to_string()).with_help(help)
@@ -59,7 +61,8 @@ fn save(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
 
 fn load(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
     if it.host.sample.is_some() {
-        return Err(RuntimeError::new("impact::sample::exists", "a sample was generated or loaded already").at(a.command_span()));
+        return Err(RuntimeError::new("impact::sample::exists", "a sample was generated or loaded already")
+            .at(a.command_span()));
     }
     let material = it.host.material(a.name("material")).map_err(|e| e.at(a.span("material")))?;
     let path = it.host.script_dir.join(a.str("file"));

@@ -15,7 +15,8 @@ pub(super) fn register(r: &mut Registry<Session>) {
             ArgSpec::key("origin", ArgKind::Vec3(Dim::LENGTH), "a point of the plane").required(),
             ArgSpec::key("normal", ArgKind::Vec3(Dim::NONE), "normal towards the spheres (normalised)").required(),
             ArgSpec::key("material", ArgKind::Name, "material name").required(),
-            ArgSpec::key("velocity", ArgKind::Vec3(Dim::VELOCITY), "prescribed velocity").default("(0 m/s, 0 m/s, 0 m/s)"),
+            ArgSpec::key("velocity", ArgKind::Vec3(Dim::VELOCITY), "prescribed velocity")
+                .default("(0 m/s, 0 m/s, 0 m/s)"),
             ArgSpec::key("name", ArgKind::Name, "name for `wall move` and `wall.force`").optional(),
         ],
         run: plane,
@@ -24,13 +25,16 @@ pub(super) fn register(r: &mut Registry<Session>) {
         path: "wall cylinder",
         doc: "A cylindrical wall around an axis; spheres inside it unless `outside` is given.",
         args: vec![
-            ArgSpec::key("base", ArgKind::Vec3(Dim::LENGTH), "a point of the axis (start of a finite cylinder)").required(),
+            ArgSpec::key("base", ArgKind::Vec3(Dim::LENGTH), "a point of the axis (start of a finite cylinder)")
+                .required(),
             ArgSpec::key("axis", ArgKind::Vec3(Dim::NONE), "axis direction (normalised)").default("(0, 0, 1)"),
             ArgSpec::key("radius", ArgKind::Number(Dim::LENGTH), "radius").required(),
-            ArgSpec::key("length", ArgKind::Number(Dim::LENGTH), "length along the axis (infinite if absent)").optional(),
+            ArgSpec::key("length", ArgKind::Number(Dim::LENGTH), "length along the axis (infinite if absent)")
+                .optional(),
             ArgSpec::flag("outside", "spheres are outside the cylinder"),
             ArgSpec::key("material", ArgKind::Name, "material name").required(),
-            ArgSpec::key("velocity", ArgKind::Vec3(Dim::VELOCITY), "prescribed velocity").default("(0 m/s, 0 m/s, 0 m/s)"),
+            ArgSpec::key("velocity", ArgKind::Vec3(Dim::VELOCITY), "prescribed velocity")
+                .default("(0 m/s, 0 m/s, 0 m/s)"),
             ArgSpec::key("name", ArgKind::Name, "name for `wall move` and `wall.force`").optional(),
         ],
         run: cylinder,
@@ -50,7 +54,9 @@ fn unit_vector(a: &Args, key: &str) -> Result<impact_dem::Vec3, RuntimeError> {
     let v = v3(a.vec3(key));
     let n = v.norm();
     if !(n > 0.0 && n.is_finite()) {
-        return Err(RuntimeError::new("impact::arg::range", format!("`{key}` must be a non-zero vector")).at(a.span(key)));
+        return Err(
+            RuntimeError::new("impact::arg::range", format!("`{key}` must be a non-zero vector")).at(a.span(key))
+        );
     }
     Ok(v / n)
 }
@@ -77,7 +83,8 @@ fn add(it: &mut Interp, a: &Args, shape: WallShape) -> Result<(), RuntimeError> 
     if let Some(n) = &name
         && it.host.walls.contains_key(n)
     {
-        return Err(RuntimeError::new("impact::engine::duplicate_wall", format!("a wall named `{n}` exists already")).at(a.span("name")));
+        return Err(RuntimeError::new("impact::engine::duplicate_wall", format!("a wall named `{n}` exists already"))
+            .at(a.span("name")));
     }
     let w = &mut it.host.world;
     let id = w.add_wall(shape, material).map_err(engine_error)?;

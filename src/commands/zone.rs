@@ -5,13 +5,15 @@
 
 use crate::session::Session;
 use crate::zones::{
-    damping_from, no_zones, zone_error, LayerDecl, MembraneBody, ZoneBody, ZoneMaterialSpec, ZoneModelSpec, Zones,
+    LayerDecl, MembraneBody, ZoneBody, ZoneMaterialSpec, ZoneModelSpec, Zones, damping_from, no_zones, zone_error,
 };
 use impact_continuum::{
-    ContinuumModel, CylinderSpec, HexMesh, Integration, LayerSpec, Membrane, MembraneMaterial, MembraneSettings, ModelSettings,
-    Support, Vec3,
+    ContinuumModel, CylinderSpec, HexMesh, Integration, LayerSpec, Membrane, MembraneMaterial, MembraneSettings,
+    ModelSettings, Support, Vec3,
 };
-use impact_lang::{ArgKind, ArgSpec, Args, CommandSpec, Dim, FunctionSpec, Interpreter, ParamSpec, Registry, RuntimeError, Span, Value};
+use impact_lang::{
+    ArgKind, ArgSpec, Args, CommandSpec, Dim, FunctionSpec, Interpreter, ParamSpec, Registry, RuntimeError, Span, Value,
+};
 use std::collections::BTreeMap;
 
 type Interp = Interpreter<Session>;
@@ -35,12 +37,25 @@ fn register_commands(r: &mut Registry<Session>) {
             ArgSpec::key("young", ArgKind::Number(Dim::PRESSURE), "Young's modulus").required(),
             ArgSpec::key("poisson", ArgKind::Number(Dim::NONE), "Poisson's ratio").required(),
             ArgSpec::key("cohesion", ArgKind::Number(Dim::PRESSURE), "cohesion (mohr_coulomb)").optional(),
-            ArgSpec::key("friction", ArgKind::Number(Dim::NONE), "friction angle, e.g. `39 deg` (mohr_coulomb)").optional(),
-            ArgSpec::key("dilation", ArgKind::Number(Dim::NONE), "dilation angle, e.g. `9 deg` (mohr_coulomb)").optional(),
-            ArgSpec::key("tension", ArgKind::Number(Dim::PRESSURE), "tensile strength (mohr_coulomb; default c / tan phi)").optional(),
+            ArgSpec::key("friction", ArgKind::Number(Dim::NONE), "friction angle, e.g. `39 deg` (mohr_coulomb)")
+                .optional(),
+            ArgSpec::key("dilation", ArgKind::Number(Dim::NONE), "dilation angle, e.g. `9 deg` (mohr_coulomb)")
+                .optional(),
+            ArgSpec::key(
+                "tension",
+                ArgKind::Number(Dim::PRESSURE),
+                "tensile strength (mohr_coulomb; default c / tan phi)",
+            )
+            .optional(),
             ArgSpec::key("damping_ratio", ArgKind::Number(Dim::NONE), "damping ratio, fraction of critical").optional(),
-            ArgSpec::key("local_damping", ArgKind::Number(Dim::NONE), "FLAC local damping coefficient alpha in [0, 1)").optional(),
-            ArgSpec::key("damping_frequency", ArgKind::Number(Dim::FREQUENCY), "centre frequency of Rayleigh damping (with `damping_ratio`)").optional(),
+            ArgSpec::key("local_damping", ArgKind::Number(Dim::NONE), "FLAC local damping coefficient alpha in [0, 1)")
+                .optional(),
+            ArgSpec::key(
+                "damping_frequency",
+                ArgKind::Number(Dim::FREQUENCY),
+                "centre frequency of Rayleigh damping (with `damping_ratio`)",
+            )
+            .optional(),
         ],
         run: zone_material,
     });
@@ -62,11 +77,16 @@ fn register_commands(r: &mut Registry<Session>) {
         args: vec![
             ArgSpec::key("radius", ArgKind::Number(Dim::LENGTH), "radius").required(),
             ArgSpec::key("base", ArgKind::Number(Dim::LENGTH), "elevation of the bottom face").default("0 m"),
-            ArgSpec::key("core", ArgKind::Integer, "cells along a side of the square core (4 x this around)").default("4"),
+            ArgSpec::key("core", ArgKind::Integer, "cells along a side of the square core (4 x this around)")
+                .default("4"),
             ArgSpec::key("ring", ArgKind::Integer, "cells across the ring, core to surface").default("3"),
-            ArgSpec::key("core_fraction", ArgKind::Number(Dim::NONE), "core half-side over the radius, in [0.1, 0.7]").default("0.45"),
+            ArgSpec::key("core_fraction", ArgKind::Number(Dim::NONE), "core half-side over the radius, in [0.1, 0.7]")
+                .default("0.45"),
             ArgSpec::flag("large_strain", "updated Lagrangian geometry (large displacements)"),
-            ArgSpec::flag("reduced", "one-point zones with hourglass control (about 3x cheaper than the default B-bar)"),
+            ArgSpec::flag(
+                "reduced",
+                "one-point zones with hourglass control (about 3x cheaper than the default B-bar)",
+            ),
         ],
         run: zone_cylinder,
     });
@@ -80,7 +100,10 @@ fn register_commands(r: &mut Registry<Session>) {
             ArgSpec::key("material", ArgKind::Name, "zone material name").required(),
             ArgSpec::key("name", ArgKind::Name, "layer name of the box for `zone.stress`").default("\"box\""),
             ArgSpec::flag("large_strain", "updated Lagrangian geometry (large displacements)"),
-            ArgSpec::flag("reduced", "one-point zones with hourglass control (about 3x cheaper than the default B-bar)"),
+            ArgSpec::flag(
+                "reduced",
+                "one-point zones with hourglass control (about 3x cheaper than the default B-bar)",
+            ),
         ],
         run: zone_box,
     });
@@ -114,7 +137,8 @@ fn register_commands(r: &mut Registry<Session>) {
               contact forces load the gridpoints (shape functions) and which moves with them, every DEM step.",
         args: vec![
             ArgSpec::positional("set", ArgKind::Name, "face set name, e.g. top"),
-            ArgSpec::key("material", ArgKind::Name, "DEM material of the wall (its contact law with the spheres)").required(),
+            ArgSpec::key("material", ArgKind::Name, "DEM material of the wall (its contact law with the spheres)")
+                .required(),
             ArgSpec::key("name", ArgKind::Name, "wall name for `wall.force` (default zone_SET)").optional(),
         ],
         run: zone_couple_face,
@@ -132,7 +156,8 @@ fn register_commands(r: &mut Registry<Session>) {
         doc: "Couple the membrane to the grains: its triangles become a deformable wall of DEM material `material` \
               (grains touch its inner face), loaded and moved every DEM step.",
         args: vec![
-            ArgSpec::key("material", ArgKind::Name, "DEM material of the wall (its contact law with the spheres)").required(),
+            ArgSpec::key("material", ArgKind::Name, "DEM material of the wall (its contact law with the spheres)")
+                .required(),
             ArgSpec::key("name", ArgKind::Name, "wall name for `wall.force`").default("\"membrane\""),
         ],
         run: membrane_couple,
@@ -183,15 +208,21 @@ fn angle_deg(a: &Args, key: &str) -> Result<f64, RuntimeError> {
 fn zone_material(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
     let name = a.name("name").to_string();
     if zones(it).materials.contains_key(&name) {
-        return Err(RuntimeError::new("impact::zone::duplicate_material", format!("zone material `{name}` is already defined"))
-            .at(a.span("name"))
-            .with_help("give the new material another name"));
+        return Err(RuntimeError::new(
+            "impact::zone::duplicate_material",
+            format!("zone material `{name}` is already defined"),
+        )
+        .at(a.span("name"))
+        .with_help("give the new material another name"));
     }
     let model = if a.str("model") == "elastic" {
         if let Some(k) = ["cohesion", "friction", "dilation", "tension"].into_iter().find(|k| a.has(k)) {
-            return Err(RuntimeError::new("impact::zone::not_plastic", format!("`{k}` only applies to `mohr_coulomb`"))
-                .at(a.span(k))
-                .with_help("drop it, or declare the material `mohr_coulomb`"));
+            return Err(RuntimeError::new(
+                "impact::zone::not_plastic",
+                format!("`{k}` only applies to `mohr_coulomb`"),
+            )
+            .at(a.span(k))
+            .with_help("drop it, or declare the material `mohr_coulomb`"));
         }
         ZoneModelSpec::Elastic
     } else {
@@ -242,7 +273,9 @@ fn unknown_material(z: &Zones, name: &str, span: Span) -> RuntimeError {
     } else {
         format!("known zone materials: {}", known.join(", "))
     };
-    RuntimeError::new("impact::zone::unknown_material", format!("no zone material named `{name}`")).at(span).with_help(help)
+    RuntimeError::new("impact::zone::unknown_material", format!("no zone material named `{name}`"))
+        .at(span)
+        .with_help(help)
 }
 
 fn already_meshed(z: &Zones, span: Span) -> Result<(), RuntimeError> {
@@ -259,8 +292,11 @@ fn layer(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
     already_meshed(z, a.command_span())?;
     let name = a.name("name").to_string();
     if z.layers.iter().any(|l| l.name == name) {
-        return Err(RuntimeError::new("impact::zone::duplicate_layer", format!("a layer named `{name}` exists already"))
-            .at(a.span("name")));
+        return Err(RuntimeError::new(
+            "impact::zone::duplicate_layer",
+            format!("a layer named `{name}` exists already"),
+        )
+        .at(a.span("name")));
     }
     let material = a.name("material").to_string();
     if !z.materials.contains_key(&material) {
@@ -279,7 +315,10 @@ fn layer(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
 }
 
 /// Solver materials for a set of material names (in name order) and the index of each name.
-fn solver_materials(z: &Zones, names: &[&str]) -> Result<(Vec<impact_continuum::ZoneMaterial>, BTreeMap<String, usize>), RuntimeError> {
+fn solver_materials(
+    z: &Zones,
+    names: &[&str],
+) -> Result<(Vec<impact_continuum::ZoneMaterial>, BTreeMap<String, usize>), RuntimeError> {
     let mut index = BTreeMap::new();
     let mut mats = Vec::new();
     for &n in names {
@@ -299,7 +338,15 @@ fn settings(it: &Interp, a: &Args) -> (ModelSettings, [f64; 3]) {
     // Reduced: one Gauss point with Flanagan-Belytschko hourglass control, kappa 0.1 (the
     // continuum's tests/reduced.rs); about 3x cheaper a step, which matters once coupled.
     let integration = if a.flag("reduced") { Integration::Reduced { hourglass: 0.1 } } else { Integration::BBar };
-    (ModelSettings { gravity: Vec3::from(gravity), large_strain: a.flag("large_strain"), integration, ..ModelSettings::default() }, gravity)
+    (
+        ModelSettings {
+            gravity: Vec3::from(gravity),
+            large_strain: a.flag("large_strain"),
+            integration,
+            ..ModelSettings::default()
+        },
+        gravity,
+    )
 }
 
 fn positive_int(a: &Args, key: &str) -> Result<usize, RuntimeError> {
@@ -316,9 +363,12 @@ fn zone_cylinder(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
     let z = zones(it);
     already_meshed(z, a.command_span())?;
     if z.layers.is_empty() {
-        return Err(RuntimeError::new("impact::zone::no_layers", "`zone cylinder` needs layers to mesh, and none is declared")
-            .at(a.command_span())
-            .with_help("declare them bottom-up first: `layer NAME thickness T material M`"));
+        return Err(RuntimeError::new(
+            "impact::zone::no_layers",
+            "`zone cylinder` needs layers to mesh, and none is declared",
+        )
+        .at(a.command_span())
+        .with_help("declare them bottom-up first: `layer NAME thickness T material M`"));
     }
     let names: Vec<&str> = z.layers.iter().map(|l| l.material.as_str()).collect();
     let (mats, index) = solver_materials(z, &names)?;
@@ -331,7 +381,12 @@ fn zone_cylinder(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
         layers: z
             .layers
             .iter()
-            .map(|l| LayerSpec { name: l.name.clone(), thickness: l.thickness, material: index[&l.material], elements: l.elements })
+            .map(|l| LayerSpec {
+                name: l.name.clone(),
+                thickness: l.thickness,
+                material: index[&l.material],
+                elements: l.elements,
+            })
             .collect(),
     };
     let mesh = HexMesh::cylinder(&spec).map_err(|e| zone_error(e).at(a.command_span()))?;
@@ -366,7 +421,8 @@ fn zone_box(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
     }
     let (mats, _) = solver_materials(z, &[material])?;
     let size = Vec3::from(hi) - Vec3::from(lo);
-    let mesh = HexMesh::boxed(Vec3::from(lo), size, n.map(|k| k as usize), 0).map_err(|e| zone_error(e).at(a.command_span()))?;
+    let mesh = HexMesh::boxed(Vec3::from(lo), size, n.map(|k| k as usize), 0)
+        .map_err(|e| zone_error(e).at(a.command_span()))?;
     let count = mesh.zones.len();
     let model = ContinuumModel::new(mesh, mats, settings).map_err(|e| zone_error(e).at(a.command_span()))?;
     let layer_zones = BTreeMap::from([(a.name("name").to_string(), (0..count).collect())]);
@@ -421,7 +477,9 @@ fn zone_pressure(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
 
 fn membrane(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
     if it.host.zones.as_ref().is_some_and(|z| z.membrane.is_some()) {
-        return Err(RuntimeError::new("impact::zone::membrane_exists", "the membrane is already built").at(a.command_span()));
+        return Err(
+            RuntimeError::new("impact::zone::membrane_exists", "the membrane is already built").at(a.command_span())
+        );
     }
     let (radius, height) = (a.f64("radius"), a.f64("height"));
     let nc = a.int("resolution");
@@ -438,7 +496,12 @@ fn membrane(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
     // Axial cells of about the circumferential size, so triangles are well shaped.
     let cell = 2.0 * std::f64::consts::PI * radius / nc as f64;
     let axial = ((height / cell).round() as usize).clamp(1, 4096);
-    let material = MembraneMaterial { thickness: a.f64("thickness"), young: a.f64("young"), poisson: a.f64("poisson"), density: a.f64("density") };
+    let material = MembraneMaterial {
+        thickness: a.f64("thickness"),
+        young: a.f64("young"),
+        poisson: a.f64("poisson"),
+        density: a.f64("density"),
+    };
     let g = it.host.world.gravity();
     let settings = MembraneSettings { gravity: g, local_damping: damping, ..MembraneSettings::default() };
     let nc = nc as usize;
@@ -463,9 +526,9 @@ fn membrane_pressure(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
         return Err(range(a, "pressure", "the pressure must be finite".into()));
     }
     let m = it.host.zones.as_mut().and_then(|z| z.membrane.as_mut()).ok_or_else(|| {
-        RuntimeError::new("impact::zone::no_membrane", "there is no membrane yet")
-            .at(a.command_span())
-            .with_help("build one first with `membrane radius ... height ... thickness ... young ... poisson ... density ...`")
+        RuntimeError::new("impact::zone::no_membrane", "there is no membrane yet").at(a.command_span()).with_help(
+            "build one first with `membrane radius ... height ... thickness ... young ... poisson ... density ...`",
+        )
     })?;
     m.pressure = p;
     Ok(())
@@ -475,9 +538,12 @@ fn membrane_pressure(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
 fn name_coupled_wall(it: &mut Interp, a: &Args, name: String) -> Result<(), RuntimeError> {
     if it.host.walls.contains_key(&name) {
         let key = if a.has("name") { "name" } else { "material" };
-        return Err(RuntimeError::new("impact::engine::duplicate_wall", format!("a wall named `{name}` exists already"))
-            .at(a.span(key))
-            .with_help("give the coupled wall another name with `name NAME`"));
+        return Err(RuntimeError::new(
+            "impact::engine::duplicate_wall",
+            format!("a wall named `{name}` exists already"),
+        )
+        .at(a.span(key))
+        .with_help("give the coupled wall another name with `name NAME`"));
     }
     Ok(())
 }
@@ -545,7 +611,12 @@ fn set_nodes(b: &ZoneBody, set: &str, span: Span) -> Result<Vec<u32>, RuntimeErr
 }
 
 /// Mean over a face set's nodes of a per-node quantity.
-fn set_mean(s: &Session, args: &[Value], span: Span, f: fn(&ContinuumModel, usize) -> f64) -> Result<f64, RuntimeError> {
+fn set_mean(
+    s: &Session,
+    args: &[Value],
+    span: Span,
+    f: fn(&ContinuumModel, usize) -> f64,
+) -> Result<f64, RuntimeError> {
     let b = body_of(s, span)?;
     let nodes = set_nodes(b, name_arg(args), span)?;
     let sum: f64 = nodes.iter().map(|&n| f(&b.model, n as usize)).sum();
@@ -555,46 +626,78 @@ fn set_mean(s: &Session, args: &[Value], span: Span, f: fn(&ContinuumModel, usiz
 fn register_functions(r: &mut Registry<Session>) {
     let num = ArgKind::Number;
     let scalar = |name, doc, returns, run| FunctionSpec { name, doc, params: vec![], returns, run };
-    let named = |name, doc, param, returns, run| FunctionSpec { name, doc, params: vec![ParamSpec { name: param, kind: ArgKind::Name }], returns, run };
+    let named = |name, doc, param, returns, run| FunctionSpec {
+        name,
+        doc,
+        params: vec![ParamSpec { name: param, kind: ArgKind::Name }],
+        returns,
+        run,
+    };
     r.add_function(scalar("zone.count", "number of zones (0 before meshing)", num(Dim::NONE), |s, _, _| {
         let n = s.zones.as_ref().and_then(|z| z.body.as_ref()).map_or(0, |b| b.model.zone_count());
         Ok(Value::scalar(n as f64))
     }));
-    r.add_function(scalar("zone.dt", "the continuum's stable time step (zones and membrane) [s]", num(Dim::TIME), |s, _, sp| {
-        let dt = zones_of(s, sp)?.stable_time_step().ok_or_else(|| no_zones().at(sp))?;
-        Ok(Value::num(dt, Dim::TIME))
-    }));
+    r.add_function(scalar(
+        "zone.dt",
+        "the continuum's stable time step (zones and membrane) [s]",
+        num(Dim::TIME),
+        |s, _, sp| {
+            let dt = zones_of(s, sp)?.stable_time_step().ok_or_else(|| no_zones().at(sp))?;
+            Ok(Value::num(dt, Dim::TIME))
+        },
+    ));
     r.add_function(scalar("zone.time", "simulated time the zones have reached [s]", num(Dim::TIME), |s, _, sp| {
         Ok(Value::num(body_of(s, sp)?.model.time(), Dim::TIME))
     }));
-    r.add_function(scalar("zone.ratio", "continuum unbalanced-force ratio: max unbalanced force over mean load per node [-]", num(Dim::NONE), |s, _, sp| {
-        Ok(Value::scalar(zones_of(s, sp)?.ratio()))
-    }));
-    r.add_function(named("zone.displacement", "mean z displacement of a face set's nodes [m]", "set", num(Dim::LENGTH), |s, a, sp| {
-        let v = set_mean(s, a, sp, |m, n| m.displacement(n).map_or(0.0, |d| d.z))?;
-        Ok(Value::num(v, Dim::LENGTH))
-    }));
-    r.add_function(named("zone.velocity", "mean z velocity of a face set's nodes [m/s]", "set", num(Dim::VELOCITY), |s, a, sp| {
-        let v = set_mean(s, a, sp, |m, n| m.velocities()[n].z)?;
-        Ok(Value::num(v, Dim::VELOCITY))
-    }));
-    r.add_function(named("zone.stress", "volume-mean vertical stress szz of a layer, tension positive [Pa]", "layer", num(Dim::PRESSURE), |s, a, sp| {
-        let b = body_of(s, sp)?;
-        let name = name_arg(a);
-        let zones = b.layer_zones.get(name).ok_or_else(|| {
-            let known: Vec<&str> = b.layer_zones.keys().map(String::as_str).collect();
-            RuntimeError::new("impact::zone::unknown_layer", format!("no layer named `{name}`"))
-                .at(sp)
-                .with_help(format!("layers: {}", known.join(", ")))
-        })?;
-        let (mut sv, mut v) = (0.0, 0.0);
-        for &z in zones {
-            let vol = b.model.zone_volume(z).map_err(zone_error)?;
-            sv += b.model.zone_stress(z).map_err(zone_error)?.0[2] * vol;
-            v += vol;
-        }
-        Ok(Value::num(if v > 0.0 { sv / v } else { 0.0 }, Dim::PRESSURE))
-    }));
+    r.add_function(scalar(
+        "zone.ratio",
+        "continuum unbalanced-force ratio: max unbalanced force over mean load per node [-]",
+        num(Dim::NONE),
+        |s, _, sp| Ok(Value::scalar(zones_of(s, sp)?.ratio())),
+    ));
+    r.add_function(named(
+        "zone.displacement",
+        "mean z displacement of a face set's nodes [m]",
+        "set",
+        num(Dim::LENGTH),
+        |s, a, sp| {
+            let v = set_mean(s, a, sp, |m, n| m.displacement(n).map_or(0.0, |d| d.z))?;
+            Ok(Value::num(v, Dim::LENGTH))
+        },
+    ));
+    r.add_function(named(
+        "zone.velocity",
+        "mean z velocity of a face set's nodes [m/s]",
+        "set",
+        num(Dim::VELOCITY),
+        |s, a, sp| {
+            let v = set_mean(s, a, sp, |m, n| m.velocities()[n].z)?;
+            Ok(Value::num(v, Dim::VELOCITY))
+        },
+    ));
+    r.add_function(named(
+        "zone.stress",
+        "volume-mean vertical stress szz of a layer, tension positive [Pa]",
+        "layer",
+        num(Dim::PRESSURE),
+        |s, a, sp| {
+            let b = body_of(s, sp)?;
+            let name = name_arg(a);
+            let zones = b.layer_zones.get(name).ok_or_else(|| {
+                let known: Vec<&str> = b.layer_zones.keys().map(String::as_str).collect();
+                RuntimeError::new("impact::zone::unknown_layer", format!("no layer named `{name}`"))
+                    .at(sp)
+                    .with_help(format!("layers: {}", known.join(", ")))
+            })?;
+            let (mut sv, mut v) = (0.0, 0.0);
+            for &z in zones {
+                let vol = b.model.zone_volume(z).map_err(zone_error)?;
+                sv += b.model.zone_stress(z).map_err(zone_error)?.0[2] * vol;
+                v += vol;
+            }
+            Ok(Value::num(if v > 0.0 { sv / v } else { 0.0 }, Dim::PRESSURE))
+        },
+    ));
     let joules = |name, doc, run| FunctionSpec { name, doc, params: vec![], returns: num(Dim::ENERGY), run };
     r.add_function(joules("zone.energy.kinetic", "kinetic energy of the zones [J]", |s, _, sp| {
         Ok(Value::num(body_of(s, sp)?.model.energy().kinetic, Dim::ENERGY))
@@ -602,21 +705,30 @@ fn register_functions(r: &mut Registry<Session>) {
     r.add_function(joules("zone.energy.elastic", "elastic strain energy stored in the zones [J]", |s, _, sp| {
         Ok(Value::num(body_of(s, sp)?.model.energy().elastic, Dim::ENERGY))
     }));
-    r.add_function(joules("zone.energy.damping", "damping dissipation (viscous + local), accumulated (E_d) [J]", |s, _, sp| {
-        Ok(Value::num(body_of(s, sp)?.model.energy().damping(), Dim::ENERGY))
-    }));
+    r.add_function(joules(
+        "zone.energy.damping",
+        "damping dissipation (viscous + local), accumulated (E_d) [J]",
+        |s, _, sp| Ok(Value::num(body_of(s, sp)?.model.energy().damping(), Dim::ENERGY)),
+    ));
     r.add_function(joules("zone.energy.plastic", "plastic dissipation, accumulated [J]", |s, _, sp| {
         Ok(Value::num(body_of(s, sp)?.model.energy().plastic, Dim::ENERGY))
     }));
-    r.add_function(joules("zone.energy.work", "work of pressures, gravity and boundaries, accumulated [J]", |s, _, sp| {
-        Ok(Value::num(body_of(s, sp)?.model.energy().work(), Dim::ENERGY))
-    }));
-    r.add_function(scalar("zone.energy.error", "zone energy balance error over the largest energy term [-]", num(Dim::NONE), |s, _, sp| {
-        Ok(Value::scalar(body_of(s, sp)?.model.energy().relative_balance_error()))
-    }));
-    r.add_function(joules("zone.energy.coupling", "work of the grains' contact forces on the coupled zones and membrane, accumulated [J]", |s, _, sp| {
-        Ok(Value::num(zones_of(s, sp)?.coupling_work(), Dim::ENERGY))
-    }));
+    r.add_function(joules(
+        "zone.energy.work",
+        "work of pressures, gravity and boundaries, accumulated [J]",
+        |s, _, sp| Ok(Value::num(body_of(s, sp)?.model.energy().work(), Dim::ENERGY)),
+    ));
+    r.add_function(scalar(
+        "zone.energy.error",
+        "zone energy balance error over the largest energy term [-]",
+        num(Dim::NONE),
+        |s, _, sp| Ok(Value::scalar(body_of(s, sp)?.model.energy().relative_balance_error())),
+    ));
+    r.add_function(joules(
+        "zone.energy.coupling",
+        "work of the grains' contact forces on the coupled zones and membrane, accumulated [J]",
+        |s, _, sp| Ok(Value::num(zones_of(s, sp)?.coupling_work(), Dim::ENERGY)),
+    ));
     r.add_function(named(
         "zone.energy.damping_layer",
         "damping dissipation booked to a layer's material, accumulated (the mat's E_d) [J]",
@@ -636,12 +748,16 @@ fn register_functions(r: &mut Registry<Session>) {
             Ok(Value::num(d, Dim::ENERGY))
         },
     ));
-    r.add_function(joules("energy.damping_zone", "energy absorbed by zone and membrane damping, accumulated (E_d, the paper's eq. 15) [J]", |s, _, _| {
-        Ok(Value::num(s.zones.as_ref().map_or(0.0, Zones::damping_energy), Dim::ENERGY))
-    }));
-    r.add_function(joules("energy.coupled_walls", "work of the coupled (deformable) walls on the spheres, accumulated [J]", |s, _, _| {
-        Ok(Value::num(s.world.energy().work_deformable_walls, Dim::ENERGY))
-    }));
+    r.add_function(joules(
+        "energy.damping_zone",
+        "energy absorbed by zone and membrane damping, accumulated (E_d, the paper's eq. 15) [J]",
+        |s, _, _| Ok(Value::num(s.zones.as_ref().map_or(0.0, Zones::damping_energy), Dim::ENERGY)),
+    ));
+    r.add_function(joules(
+        "energy.coupled_walls",
+        "work of the coupled (deformable) walls on the spheres, accumulated [J]",
+        |s, _, _| Ok(Value::num(s.world.energy().work_deformable_walls, Dim::ENERGY)),
+    ));
     r.add_function(scalar(
         "energy.session_error",
         "energy balance error of grains and continuum together, (supplied - accounted) / the larger [-]",
@@ -652,25 +768,36 @@ fn register_functions(r: &mut Registry<Session>) {
             Ok(Value::scalar((supplied - held) / scale))
         },
     ));
-    r.add_function(scalar("membrane.radial_displacement", "mean radial displacement of the membrane's nodes [m]", num(Dim::LENGTH), |s, _, sp| {
-        let m = &membrane_of(s, sp)?.membrane;
-        let radial = |p: &Vec3| (p.x * p.x + p.y * p.y).sqrt();
-        let sum: f64 = m.positions().iter().zip(m.reference_positions()).map(|(x, x0)| radial(x) - radial(x0)).sum();
-        Ok(Value::num(sum / m.node_count().max(1) as f64, Dim::LENGTH))
-    }));
-    r.add_function(scalar("membrane.hoop_stress", "area-mean hoop (circumferential) Cauchy stress of the membrane [Pa]", num(Dim::PRESSURE), |s, _, sp| {
-        let m = &membrane_of(s, sp)?.membrane;
-        let x = m.positions();
-        let (mut sa, mut a) = (0.0, 0.0);
-        for (t, tri) in m.triangles().iter().enumerate() {
-            let p = tri.map(|n| x[n as usize]);
-            let c = (p[0] + p[1] + p[2]) / 3.0;
-            let hoop = Vec3::new(-c.y, c.x, 0.0).normalize();
-            let area = 0.5 * (p[1] - p[0]).cross(&(p[2] - p[0])).norm();
-            let st = m.triangle_stress(t).map_err(zone_error)?;
-            sa += (hoop.transpose() * st * hoop)[(0, 0)] * area;
-            a += area;
-        }
-        Ok(Value::num(if a > 0.0 { sa / a } else { 0.0 }, Dim::PRESSURE))
-    }));
+    r.add_function(scalar(
+        "membrane.radial_displacement",
+        "mean radial displacement of the membrane's nodes [m]",
+        num(Dim::LENGTH),
+        |s, _, sp| {
+            let m = &membrane_of(s, sp)?.membrane;
+            let radial = |p: &Vec3| (p.x * p.x + p.y * p.y).sqrt();
+            let sum: f64 =
+                m.positions().iter().zip(m.reference_positions()).map(|(x, x0)| radial(x) - radial(x0)).sum();
+            Ok(Value::num(sum / m.node_count().max(1) as f64, Dim::LENGTH))
+        },
+    ));
+    r.add_function(scalar(
+        "membrane.hoop_stress",
+        "area-mean hoop (circumferential) Cauchy stress of the membrane [Pa]",
+        num(Dim::PRESSURE),
+        |s, _, sp| {
+            let m = &membrane_of(s, sp)?.membrane;
+            let x = m.positions();
+            let (mut sa, mut a) = (0.0, 0.0);
+            for (t, tri) in m.triangles().iter().enumerate() {
+                let p = tri.map(|n| x[n as usize]);
+                let c = (p[0] + p[1] + p[2]) / 3.0;
+                let hoop = Vec3::new(-c.y, c.x, 0.0).normalize();
+                let area = 0.5 * (p[1] - p[0]).cross(&(p[2] - p[0])).norm();
+                let st = m.triangle_stress(t).map_err(zone_error)?;
+                sa += (hoop.transpose() * st * hoop)[(0, 0)] * area;
+                a += area;
+            }
+            Ok(Value::num(if a > 0.0 { sa / a } else { 0.0 }, Dim::PRESSURE))
+        },
+    ));
 }

@@ -50,8 +50,8 @@ pub struct ResultsFile {
 impl ResultsFile {
     /// Creates (truncates) `path` and writes the root attributes of `meta`.
     pub fn create(path: &Path, meta: &RunMeta) -> Result<Self, OutputError> {
-        let file = hdf5::File::create(path)
-            .map_err(|source| OutputError::Create { path: path.to_path_buf(), source })?;
+        let file =
+            hdf5::File::create(path).map_err(|source| OutputError::Create { path: path.to_path_buf(), source })?;
         let out = Self { path: path.to_path_buf(), file };
         out.root_str(schema::ATTR_IMPACT_VERSION, env!("CARGO_PKG_VERSION"))?;
         out.root_str(schema::ATTR_SCHEMA_VERSION, schema::SCHEMA_VERSION)?;
@@ -82,19 +82,11 @@ impl ResultsFile {
         };
         let old = ds.shape().first().copied().unwrap_or(0);
         let new = old + values.len();
-        ds.resize(new)
-            .and_then(|()| ds.write_slice(values, old..new))
-            .map_err(|source| self.write_err(name, source))
+        ds.resize(new).and_then(|()| ds.write_slice(values, old..new)).map_err(|source| self.write_err(name, source))
     }
 
     /// Writes a fixed 2-D dataset (`rows` x `cols`, row-major), e.g. a snapshot of positions.
-    pub fn write_matrix(
-        &mut self,
-        name: &str,
-        data: &[f64],
-        cols: usize,
-        units: &str,
-    ) -> Result<(), OutputError> {
+    pub fn write_matrix(&mut self, name: &str, data: &[f64], cols: usize, units: &str) -> Result<(), OutputError> {
         check_name(name)?;
         let rows = if cols == 0 { 0 } else { data.len() / cols };
         let write = || -> hdf5::Result<()> {
@@ -169,9 +161,7 @@ fn units_attr(ds: &hdf5::Dataset, units: &str) -> hdf5::Result<()> {
 }
 
 fn write_str_attr(loc: &hdf5::Location, name: &str, value: &str) -> hdf5::Result<()> {
-    let value: VarLenUnicode = value
-        .parse()
-        .map_err(|e| hdf5::Error::from(format!("attribute {name}: {e}")))?;
+    let value: VarLenUnicode = value.parse().map_err(|e| hdf5::Error::from(format!("attribute {name}: {e}")))?;
     let attr = match loc.attr(name) {
         Ok(a) => a,
         Err(_) => loc.new_attr::<VarLenUnicode>().create(name)?,

@@ -163,7 +163,10 @@ fn read_inner(file: &hdf5::File) -> Result<SampleRecord, Inner> {
                 sphere_volume: sphere_volume[k],
                 unit_inertia: Matrix3::from_row_slice(&inertia[9 * k..9 * k + 9]),
                 sieve_size: sieve[k],
-                centres: members.clone().map(|m| Vector3::new(centres[3 * m], centres[3 * m + 1], centres[3 * m + 2])).collect(),
+                centres: members
+                    .clone()
+                    .map(|m| Vector3::new(centres[3 * m], centres[3 * m + 1], centres[3 * m + 2]))
+                    .collect(),
                 radii: radii[members].to_vec(),
             }
         })
@@ -186,7 +189,12 @@ fn read_inner(file: &hdf5::File) -> Result<SampleRecord, Inner> {
             template: template[k] as usize,
             position: Vector3::new(pos[3 * k], pos[3 * k + 1], pos[3 * k + 2]),
             // NOTE: unchecked, so the stored (already unit) components come back with the same bits.
-            orientation: UnitQuaternion::new_unchecked(Quaternion::new(q[4 * k], q[4 * k + 1], q[4 * k + 2], q[4 * k + 3])),
+            orientation: UnitQuaternion::new_unchecked(Quaternion::new(
+                q[4 * k],
+                q[4 * k + 1],
+                q[4 * k + 2],
+                q[4 * k + 3],
+            )),
             scale: scale[k],
             size: size[k],
         })
@@ -262,8 +270,20 @@ mod tests {
             templates: vec![t, t2],
             template_names: Some(vec!["g1".into(), "g2".into()]),
             grains: vec![
-                GrainPlacement { template: 1, position: Vector3::new(0.1 / 3.0, -0.02, 0.07), orientation: rot, scale: 1.0 / 3.0, size: 0.05 },
-                GrainPlacement { template: 0, position: Vector3::new(-0.05, 0.02, 0.2), orientation: rot * rot, scale: 0.7, size: 0.031 },
+                GrainPlacement {
+                    template: 1,
+                    position: Vector3::new(0.1 / 3.0, -0.02, 0.07),
+                    orientation: rot,
+                    scale: 1.0 / 3.0,
+                    size: 0.05,
+                },
+                GrainPlacement {
+                    template: 0,
+                    position: Vector3::new(-0.05, 0.02, 0.2),
+                    orientation: rot * rot,
+                    scale: 0.7,
+                    size: 0.031,
+                },
             ],
             mould_radius: 0.147,
             void_ratio: 0.7412345678901234,

@@ -40,7 +40,8 @@ fn particles(x: &mut String, h5: &str, s: &SnapshotInfo) {
     let (g, n) = (group(s.index), s.spheres);
     let _ = writeln!(x, "      <Grid Name=\"particles_{}\" GridType=\"Uniform\">", s.index);
     let _ = writeln!(x, "        <Time Value=\"{:e}\"/>", s.time);
-    let _ = writeln!(x, "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{n}\" NodesPerElement=\"1\"/>");
+    let _ =
+        writeln!(x, "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{n}\" NodesPerElement=\"1\"/>");
     x.push_str("        <Geometry GeometryType=\"XYZ\">\n");
     item(x, &format!("{n} 3"), "Float", 8, &format!("{h5}:/{g}/{}", names::POSITIONS));
     x.push_str("        </Geometry>\n");

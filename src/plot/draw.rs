@@ -26,10 +26,7 @@ const PALETTE: &[RGBColor] = &[
 
 /// Writes `fig` to `file`, PNG or SVG by its extension.
 pub fn figure(fig: &Figure, file: &Path) -> Result<(), PlotError> {
-    let err = |message: String| PlotError::Draw {
-        file: file.to_path_buf(),
-        message,
-    };
+    let err = |message: String| PlotError::Draw { file: file.to_path_buf(), message };
     if file.extension().is_some_and(|e| e == "svg") {
         let root = SVGBackend::new(file, SIZE).into_drawing_area();
         render(&root, fig).map_err(|e| err(e.to_string()))?;
@@ -91,14 +88,9 @@ fn render<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, fig: &Figure) -> Dr
             .collect();
         let markers = fig.axis != Axis::Time && points.len() <= 200;
         chart
-            .draw_series(LineSeries::new(
-                points.iter().copied(),
-                colour.stroke_width(3),
-            ))?
+            .draw_series(LineSeries::new(points.iter().copied(), colour.stroke_width(3)))?
             .label(curve.label.as_str())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(4))
-            });
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(4)));
         if markers {
             chart.draw_series(points.iter().map(|&p| Circle::new(p, 5, colour.filled())))?;
         }
@@ -170,8 +162,7 @@ fn tick_format(range: (f64, f64), allow_sci: bool) -> impl Fn(f64) -> String {
     // The small tolerance keeps a step of 0.000995 at 3 places, like the 0.001 it rounds to.
     let decimals = (-(step.log10() + 0.01).floor()).clamp(0.0, 9.0) as usize;
     // Mantissa places: the decades between the largest value and the tick spacing.
-    let sci_decimals =
-        ((mag.log10() + 0.01).floor() - (step.log10() + 0.01).floor()).clamp(1.0, 8.0) as usize;
+    let sci_decimals = ((mag.log10() + 0.01).floor() - (step.log10() + 0.01).floor()).clamp(1.0, 8.0) as usize;
     move |v: f64| {
         if v == 0.0 {
             "0".to_string()

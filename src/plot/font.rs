@@ -37,23 +37,12 @@ fn register() -> Result<(), PlotError> {
         None => CANDIDATES.iter().map(PathBuf::from).collect(),
     };
     let Some(path) = tried.iter().find(|p| p.is_file()) else {
-        let tried = tried
-            .iter()
-            .map(|p| p.display().to_string())
-            .collect::<Vec<_>>()
-            .join(", ");
+        let tried = tried.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ");
         return Err(PlotError::FontMissing { tried });
     };
-    let bytes = std::fs::read(path).map_err(|e| PlotError::FontInvalid {
-        path: path.clone(),
-        why: e.to_string(),
-    })?;
+    let bytes = std::fs::read(path).map_err(|e| PlotError::FontInvalid { path: path.clone(), why: e.to_string() })?;
     // plotters keeps fonts for the life of the program; one font per process is leaked once.
     let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-    plotters::style::register_font(FAMILY, FontStyle::Normal, bytes).map_err(|_| {
-        PlotError::FontInvalid {
-            path: path.clone(),
-            why: "not a TrueType/OpenType font".into(),
-        }
-    })
+    plotters::style::register_font(FAMILY, FontStyle::Normal, bytes)
+        .map_err(|_| PlotError::FontInvalid { path: path.clone(), why: "not a TrueType/OpenType font".into() })
 }

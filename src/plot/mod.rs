@@ -29,34 +29,13 @@ pub enum PlotError {
     #[error("cannot open {path} as an HDF5 results file: {source}")]
     Open { path: PathBuf, source: hdf5::Error },
     #[error("cannot read `{dataset}` in {path}: {source}")]
-    Dataset {
-        path: PathBuf,
-        dataset: String,
-        source: hdf5::Error,
-    },
+    Dataset { path: PathBuf, dataset: String, source: hdf5::Error },
     #[error("`{dataset}` in {path} has shape {shape:?}; only 1-D series can be plotted")]
-    NotSeries {
-        path: PathBuf,
-        dataset: String,
-        shape: Vec<usize>,
-    },
+    NotSeries { path: PathBuf, dataset: String, shape: Vec<usize> },
     #[error("history `{history}` in {path} has {time} times but {value} values")]
-    LengthMismatch {
-        path: PathBuf,
-        history: String,
-        time: usize,
-        value: usize,
-    },
-    #[error(
-        "`{dataset}` is in [{first_units}] in {first} but in [{other_units}] in {other}; cannot overlay them"
-    )]
-    UnitsDiffer {
-        dataset: String,
-        first: PathBuf,
-        first_units: String,
-        other: PathBuf,
-        other_units: String,
-    },
+    LengthMismatch { path: PathBuf, history: String, time: usize, value: usize },
+    #[error("`{dataset}` is in [{first_units}] in {first} but in [{other_units}] in {other}; cannot overlay them")]
+    UnitsDiffer { dataset: String, first: PathBuf, first_units: String, other: PathBuf, other_units: String },
     #[error("nothing to plot in {files}: no datasets under /histories, /records or /drops")]
     NoDatasets { files: String },
     #[error("no dataset matches `--only {only}`; available: {available}")]
@@ -69,10 +48,7 @@ pub enum PlotError {
     #[error("font file {path} cannot be used: {why}")]
     FontInvalid { path: PathBuf, why: String },
     #[error("cannot create the output directory {dir}: {source}")]
-    OutputDir {
-        dir: PathBuf,
-        source: std::io::Error,
-    },
+    OutputDir { dir: PathBuf, source: std::io::Error },
     #[error("cannot draw {file}: {message}")]
     Draw { file: PathBuf, message: String },
 }
@@ -86,32 +62,19 @@ pub fn plot_files(inputs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>
     }
     let mut figs = read::figures(inputs)?;
     if figs.is_empty() {
-        let files = inputs
-            .iter()
-            .map(|p| p.display().to_string())
-            .collect::<Vec<_>>()
-            .join(", ");
+        let files = inputs.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ");
         return Err(PlotError::NoDatasets { files });
     }
     if let Some(only) = &opts.only {
-        let available = figs
-            .iter()
-            .map(|f| f.title.clone())
-            .collect::<Vec<_>>()
-            .join(", ");
+        let available = figs.iter().map(|f| f.title.clone()).collect::<Vec<_>>().join(", ");
         figs.retain(|f| matches(&f.key, only));
         if figs.is_empty() {
-            return Err(PlotError::NoMatch {
-                only: only.clone(),
-                available,
-            });
+            return Err(PlotError::NoMatch { only: only.clone(), available });
         }
     }
     font::ensure_registered()?;
-    std::fs::create_dir_all(&opts.out_dir).map_err(|source| PlotError::OutputDir {
-        dir: opts.out_dir.clone(),
-        source,
-    })?;
+    std::fs::create_dir_all(&opts.out_dir)
+        .map_err(|source| PlotError::OutputDir { dir: opts.out_dir.clone(), source })?;
     let mut written = Vec::new();
     let mut used = std::collections::BTreeSet::new();
     for fig in &figs {
@@ -147,8 +110,5 @@ fn file_stem(key: &str, used: &mut std::collections::BTreeSet<String>) -> String
 /// The figure files `plot_files` would write for `key` in `dir` (without collision suffixes).
 pub fn figure_paths(dir: &Path, key: &str) -> [PathBuf; 2] {
     let stem = key.trim_start_matches('/').replace('/', "-");
-    [
-        dir.join(format!("{stem}.png")),
-        dir.join(format!("{stem}.svg")),
-    ]
+    [dir.join(format!("{stem}.png")), dir.join(format!("{stem}.svg"))]
 }

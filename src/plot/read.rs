@@ -56,16 +56,8 @@ impl Figure {
     /// Label of the vertical axis: the quantity's name and its SI unit, e.g. `settlement [m]`.
     pub fn y_label(&self) -> String {
         let name = self.key.rsplit('/').next().unwrap_or(&self.key);
-        let name = if name == schema::DS_VALUE {
-            "value"
-        } else {
-            name
-        };
-        let unit = if self.units == "1" || self.units.is_empty() {
-            "-"
-        } else {
-            &self.units
-        };
+        let name = if name == schema::DS_VALUE { "value" } else { name };
+        let unit = if self.units == "1" || self.units.is_empty() { "-" } else { &self.units };
         format!("{name} [{unit}]")
     }
 }
@@ -115,11 +107,7 @@ pub fn figures(inputs: &[PathBuf]) -> Result<Vec<Figure>, PlotError> {
                 if !units_ok {
                     fig.units = String::new(); // mixed units: no combined figure
                 }
-                fig.curves.push(Curve {
-                    label: format!("{component} ({label})"),
-                    x: s.x.clone(),
-                    y: s.y.clone(),
-                });
+                fig.curves.push(Curve { label: format!("{component} ({label})"), x: s.x.clone(), y: s.y.clone() });
             }
             match by_key.get_mut(&s.key) {
                 Some((fig, first)) => {
@@ -132,11 +120,7 @@ pub fn figures(inputs: &[PathBuf]) -> Result<Vec<Figure>, PlotError> {
                             other_units: s.units,
                         });
                     }
-                    fig.curves.push(Curve {
-                        label: label.clone(),
-                        x: s.x,
-                        y: s.y,
-                    });
+                    fig.curves.push(Curve { label: label.clone(), x: s.x, y: s.y });
                 }
                 None => {
                     let fig = Figure {
@@ -144,11 +128,7 @@ pub fn figures(inputs: &[PathBuf]) -> Result<Vec<Figure>, PlotError> {
                         key: s.key.clone(),
                         axis: s.axis,
                         units: s.units,
-                        curves: vec![Curve {
-                            label: label.clone(),
-                            x: s.x,
-                            y: s.y,
-                        }],
+                        curves: vec![Curve { label: label.clone(), x: s.x, y: s.y }],
                     };
                     by_key.insert(s.key, (fig, path.clone()));
                 }
@@ -160,11 +140,8 @@ pub fn figures(inputs: &[PathBuf]) -> Result<Vec<Figure>, PlotError> {
         out.push(one_drop);
     }
     for (key, fig) in groups {
-        let components: std::collections::BTreeSet<&str> = fig
-            .curves
-            .iter()
-            .filter_map(|c| c.label.split_once(" (").map(|(n, _)| n))
-            .collect();
+        let components: std::collections::BTreeSet<&str> =
+            fig.curves.iter().filter_map(|c| c.label.split_once(" (").map(|(n, _)| n)).collect();
         if components.len() >= 2 && !fig.units.is_empty() && !out.iter().any(|f| f.key == key) {
             out.push(fig);
         }
@@ -193,46 +170,28 @@ fn drop_force_curve(series: &[Series], label: &str) -> Option<Curve> {
     }
     let k = FIG11_DROP.min(n) - 1;
     let (t0, t1) = (starts.y[k], starts.y[k] + durations.y[k]);
-    let (x, y): (Vec<f64>, Vec<f64>) = force
-        .x
-        .iter()
-        .zip(&force.y)
-        .filter(|(t, _)| **t > t0 && **t <= t1 + 1e-12)
-        .map(|(t, f)| (t - t0, *f))
-        .unzip();
+    let (x, y): (Vec<f64>, Vec<f64>) =
+        force.x.iter().zip(&force.y).filter(|(t, _)| **t > t0 && **t <= t1 + 1e-12).map(|(t, f)| (t - t0, *f)).unzip();
     Some(Curve { label: format!("{label} (drop {})", k + 1), x, y })
 }
 
 /// Legend text per input: the file stem, or the whole path where stems collide.
 fn legend_labels(inputs: &[PathBuf]) -> Vec<String> {
-    let stem = |p: &PathBuf| {
-        p.file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default()
-    };
+    let stem = |p: &PathBuf| p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     inputs
         .iter()
         .map(|p| {
             let s = stem(p);
-            if inputs.iter().filter(|q| stem(q) == s).count() > 1 {
-                p.display().to_string()
-            } else {
-                s
-            }
+            if inputs.iter().filter(|q| stem(q) == s).count() > 1 { p.display().to_string() } else { s }
         })
         .collect()
 }
 
 fn read_file(path: &Path) -> Result<Vec<Series>, PlotError> {
     if !path.exists() {
-        return Err(PlotError::NotFound {
-            path: path.to_path_buf(),
-        });
+        return Err(PlotError::NotFound { path: path.to_path_buf() });
     }
-    let file = hdf5::File::open(path).map_err(|source| PlotError::Open {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let file = hdf5::File::open(path).map_err(|source| PlotError::Open { path: path.to_path_buf(), source })?;
     let mut out = Vec::new();
     let reader = Reader { path };
     if let Ok(g) = file.group(schema::GROUP_HISTORIES) {
@@ -254,19 +213,11 @@ struct Reader<'a> {
 impl Reader<'_> {
     fn err(&self, dataset: &str) -> impl Fn(hdf5::Error) -> PlotError + '_ {
         let dataset = format!("/{dataset}");
-        move |source| PlotError::Dataset {
-            path: self.path.to_path_buf(),
-            dataset: dataset.clone(),
-            source,
-        }
+        move |source| PlotError::Dataset { path: self.path.to_path_buf(), dataset: dataset.clone(), source }
     }
 
     /// Members of `group`, sorted, split into datasets and subgroups.
-    fn members(
-        &self,
-        group: &hdf5::Group,
-        at: &str,
-    ) -> Result<(Vec<String>, Vec<String>), PlotError> {
+    fn members(&self, group: &hdf5::Group, at: &str) -> Result<(Vec<String>, Vec<String>), PlotError> {
         let mut names = group.member_names().map_err(self.err(at))?;
         names.sort();
         let (mut datasets, mut groups) = (Vec::new(), Vec::new());
@@ -281,16 +232,9 @@ impl Reader<'_> {
     }
 
     /// A history is a group holding `time` and `value`; names may nest (`a/b`).
-    fn histories(
-        &self,
-        group: &hdf5::Group,
-        at: &str,
-        out: &mut Vec<Series>,
-    ) -> Result<(), PlotError> {
+    fn histories(&self, group: &hdf5::Group, at: &str, out: &mut Vec<Series>) -> Result<(), PlotError> {
         let (datasets, groups) = self.members(group, at)?;
-        if datasets.iter().any(|d| d == schema::DS_TIME)
-            && datasets.iter().any(|d| d == schema::DS_VALUE)
-        {
+        if datasets.iter().any(|d| d == schema::DS_TIME) && datasets.iter().any(|d| d == schema::DS_VALUE) {
             let (time, _) = self.vector(group, at, schema::DS_TIME)?;
             let (value, units) = self.vector(group, at, schema::DS_VALUE)?;
             if time.len() != value.len() {
@@ -301,13 +245,7 @@ impl Reader<'_> {
                     value: value.len(),
                 });
             }
-            out.push(Series {
-                key: at.to_string(),
-                axis: Axis::Time,
-                units,
-                x: time,
-                y: value,
-            });
+            out.push(Series { key: at.to_string(), axis: Axis::Time, units, x: time, y: value });
         }
         for g in groups {
             let sub = group.group(&g).map_err(self.err(&format!("{at}/{g}")))?;
@@ -317,24 +255,12 @@ impl Reader<'_> {
     }
 
     /// Every 1-D dataset under `group`, against its 1-based index.
-    fn series(
-        &self,
-        group: &hdf5::Group,
-        at: &str,
-        axis: Axis,
-        out: &mut Vec<Series>,
-    ) -> Result<(), PlotError> {
+    fn series(&self, group: &hdf5::Group, at: &str, axis: Axis, out: &mut Vec<Series>) -> Result<(), PlotError> {
         let (datasets, groups) = self.members(group, at)?;
         for d in datasets {
             let (y, units) = self.vector(group, at, &d)?;
             let x = (1..=y.len()).map(|i| i as f64).collect();
-            out.push(Series {
-                key: format!("{at}/{d}"),
-                axis,
-                units,
-                x,
-                y,
-            });
+            out.push(Series { key: format!("{at}/{d}"), axis, units, x, y });
         }
         for g in groups {
             let sub = group.group(&g).map_err(self.err(&format!("{at}/{g}")))?;
@@ -344,21 +270,12 @@ impl Reader<'_> {
     }
 
     /// A 1-D numeric dataset and its `units` attribute (`1` when absent).
-    fn vector(
-        &self,
-        group: &hdf5::Group,
-        at: &str,
-        name: &str,
-    ) -> Result<(Vec<f64>, String), PlotError> {
+    fn vector(&self, group: &hdf5::Group, at: &str, name: &str) -> Result<(Vec<f64>, String), PlotError> {
         let full = format!("{at}/{name}");
         let ds = group.dataset(name).map_err(self.err(&full))?;
         let shape = ds.shape();
         if shape.len() != 1 {
-            return Err(PlotError::NotSeries {
-                path: self.path.to_path_buf(),
-                dataset: format!("/{full}"),
-                shape,
-            });
+            return Err(PlotError::NotSeries { path: self.path.to_path_buf(), dataset: format!("/{full}"), shape });
         }
         let values = ds.read_raw::<f64>().map_err(self.err(&full))?;
         let units = ds

@@ -59,11 +59,8 @@ impl ContactSurvey {
         ids.sort_unstable();
         ids.dedup();
         self.particles = ids.len();
-        self.coordination = if self.particles == 0 {
-            0.0
-        } else {
-            2.0 * self.contacts.len() as f64 / self.particles as f64
-        };
+        self.coordination =
+            if self.particles == 0 { 0.0 } else { 2.0 * self.contacts.len() as f64 / self.particles as f64 };
     }
 }
 

@@ -21,11 +21,7 @@ pub enum FilterError {
         "cutoff {cutoff_hz} Hz must be below the Nyquist frequency {nyquist_hz} Hz \
          (half the sample rate {sample_rate_hz} Hz); sample faster or lower the cutoff"
     )]
-    AboveNyquist {
-        cutoff_hz: f64,
-        nyquist_hz: f64,
-        sample_rate_hz: f64,
-    },
+    AboveNyquist { cutoff_hz: f64, nyquist_hz: f64, sample_rate_hz: f64 },
 }
 
 /// One second-order (or first-order, when `b2 = a2 = 0`) section, normalised so `a0 = 1`:
@@ -98,11 +94,7 @@ impl Butterworth {
         }
         let nyquist_hz = sample_rate_hz / 2.0;
         if cutoff_hz >= nyquist_hz {
-            return Err(FilterError::AboveNyquist {
-                cutoff_hz,
-                nyquist_hz,
-                sample_rate_hz,
-            });
+            return Err(FilterError::AboveNyquist { cutoff_hz, nyquist_hz, sample_rate_hz });
         }
         // Prewarped analog cutoff, in units where the bilinear transform is s = (1 - z^-1)/(1 + z^-1).
         let k = (PI * cutoff_hz / sample_rate_hz).tan();
@@ -125,20 +117,9 @@ impl Butterworth {
         // Odd order: the real pole, 1/(s + 1).
         if order % 2 == 1 {
             let b0 = k / (1.0 + k);
-            sections.push(Biquad {
-                b0,
-                b1: b0,
-                b2: 0.0,
-                a1: (k - 1.0) / (k + 1.0),
-                a2: 0.0,
-            });
+            sections.push(Biquad { b0, b1: b0, b2: 0.0, a1: (k - 1.0) / (k + 1.0), a2: 0.0 });
         }
-        Ok(Self {
-            order,
-            cutoff_hz,
-            sample_rate_hz,
-            sections,
-        })
+        Ok(Self { order, cutoff_hz, sample_rate_hz, sections })
     }
 
     /// The filter order.
@@ -163,8 +144,7 @@ impl Butterworth {
 
     /// The designed magnitude response at `f_hz` [Hz] (the bilinear-warped Butterworth curve).
     pub fn magnitude(&self, f_hz: f64) -> f64 {
-        let w = (PI * f_hz / self.sample_rate_hz).tan()
-            / (PI * self.cutoff_hz / self.sample_rate_hz).tan();
+        let w = (PI * f_hz / self.sample_rate_hz).tan() / (PI * self.cutoff_hz / self.sample_rate_hz).tan();
         1.0 / (1.0 + w.powi(2 * self.order as i32)).sqrt()
     }
 
@@ -206,10 +186,7 @@ impl Butterworth {
 
     /// A streaming filter for samples that arrive one at a time (a probe sampled during a run).
     pub fn stream(&self) -> ButterworthStream {
-        ButterworthStream {
-            sections: self.sections.clone(),
-            state: vec![[0.0; 2]; self.sections.len()],
-        }
+        ButterworthStream { sections: self.sections.clone(), state: vec![[0.0; 2]; self.sections.len()] }
     }
 
     /// One in-place pass through every section, each starting in the steady state of its own

@@ -46,17 +46,12 @@ impl DropProgress {
         let bar = ProgressBar::with_draw_target(Some(total_drops), draw);
         // The template is a constant, so a failure is a bug here, not a user error; fall back
         // to indicatif's default style rather than panic.
-        if let Ok(style) = ProgressStyle::with_template(
-            "{prefix} [{bar:30.cyan/blue}] {msg}, elapsed {elapsed}, about {eta} left",
-        ) {
+        if let Ok(style) =
+            ProgressStyle::with_template("{prefix} [{bar:30.cyan/blue}] {msg}, elapsed {elapsed}, about {eta} left")
+        {
             bar.set_style(style.progress_chars("=> "));
         }
-        let mut p = Self {
-            bar,
-            total: total_drops,
-            current: 0,
-            sim_time_s: 0.0,
-        };
+        let mut p = Self { bar, total: total_drops, current: 0, sim_time_s: 0.0 };
         p.redraw_text();
         p
     }
@@ -104,13 +99,8 @@ impl DropProgress {
     }
 
     fn redraw_text(&mut self) {
-        self.bar.set_prefix(format!(
-            "drop {} of {}",
-            self.current.max(1).min(self.total.max(1)),
-            self.total
-        ));
-        self.bar
-            .set_message(format!("simulated {:.4} s", self.sim_time_s));
+        self.bar.set_prefix(format!("drop {} of {}", self.current.max(1).min(self.total.max(1)), self.total));
+        self.bar.set_message(format!("simulated {:.4} s", self.sim_time_s));
     }
 }
 

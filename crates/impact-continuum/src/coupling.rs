@@ -2,8 +2,8 @@
 //! facet, point forces shared out to the facet's nodes (sum and moment preserved), and the
 //! facet velocity at a point. Implemented by the hexahedral model and by the membrane.
 
-use crate::error::{ContinuumError, ContinuumResult};
 use crate::Vec3;
+use crate::error::{ContinuumError, ContinuumResult};
 
 /// Index of a boundary facet of a surface (a quad of the hex model, a triangle of the membrane).
 pub type FacetId = usize;
@@ -87,14 +87,24 @@ pub(crate) fn check_inside(facet: FacetId, p: &Vec3, outside: f64) -> ContinuumR
 }
 
 /// Weights of `p` on quad nodes `ids` at positions `x`, with the domain check.
-pub(crate) fn quad_facet_weights(facet: FacetId, ids: [u32; 4], x: &[Vec3; 4], p: &Vec3) -> ContinuumResult<FacetWeights> {
+pub(crate) fn quad_facet_weights(
+    facet: FacetId,
+    ids: [u32; 4],
+    x: &[Vec3; 4],
+    p: &Vec3,
+) -> ContinuumResult<FacetWeights> {
     let (w, st, q) = quad_weights(x, p);
     check_inside(facet, p, (st[0].abs().max(st[1].abs()) - 1.0).max(0.0))?;
     Ok(FacetWeights { nodes: ids, weights: w, count: 4, point: q })
 }
 
 /// Weights of `p` on triangle nodes `ids` at positions `x`, with the domain check.
-pub(crate) fn triangle_facet_weights(facet: FacetId, ids: [u32; 3], x: &[Vec3; 3], p: &Vec3) -> ContinuumResult<FacetWeights> {
+pub(crate) fn triangle_facet_weights(
+    facet: FacetId,
+    ids: [u32; 3],
+    x: &[Vec3; 3],
+    p: &Vec3,
+) -> ContinuumResult<FacetWeights> {
     let (w, q) = triangle_weights(x, p);
     let outside = w.iter().fold(0.0f64, |m, &wi| m.max(-wi));
     check_inside(facet, p, outside)?;

@@ -64,7 +64,9 @@ pub enum ContinuumError {
         count: usize,
     },
     /// The contact point does not lie on the facet (natural coordinates out of range).
-    #[error("point ({x:.4e}, {y:.4e}, {z:.4e}) m is outside facet {facet} (distance {distance:.3e} in natural coordinates)")]
+    #[error(
+        "point ({x:.4e}, {y:.4e}, {z:.4e}) m is outside facet {facet} (distance {distance:.3e} in natural coordinates)"
+    )]
     PointOutsideFacet {
         /// Facet index.
         facet: usize,

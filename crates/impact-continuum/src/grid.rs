@@ -113,10 +113,7 @@ impl GridpointSet {
     pub fn integrate(&mut self, dt: f64, g: Vec3) -> NodeEnergy {
         let mut scratch = std::mem::take(&mut self.scratch);
         let this = &*self;
-        (0..this.len())
-            .into_par_iter()
-            .map(|i| this.update_node(i, dt, g))
-            .collect_into_vec(&mut scratch);
+        (0..this.len()).into_par_iter().map(|i| this.update_node(i, dt, g)).collect_into_vec(&mut scratch);
         let mut e = NodeEnergy::default();
         // NOTE: serial apply in node order keeps the energy sums bitwise reproducible.
         for (i, u) in scratch.iter().enumerate() {

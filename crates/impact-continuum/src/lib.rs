@@ -36,8 +36,7 @@ pub use coupling::{CouplingSurface, FacetId, FacetWeights};
 pub use energy::ContinuumEnergy;
 pub use error::{ContinuumError, ContinuumResult};
 pub use material::{
-    Constitutive, LinearElastic, Moduli, MohrCoulomb, PlasticState, Rayleigh, ZoneDamping,
-    ZoneMaterial,
+    Constitutive, LinearElastic, Moduli, MohrCoulomb, PlasticState, Rayleigh, ZoneDamping, ZoneMaterial,
 };
 pub use membrane::{Membrane, MembraneMaterial, MembraneSettings};
 pub use mesh::{CylinderSpec, HexMesh, LayerSpec};

@@ -17,10 +17,7 @@ pub struct Moduli {
 impl Moduli {
     /// From Young's modulus E [Pa] and Poisson's ratio nu [-].
     pub fn from_young_poisson(young: f64, poisson: f64) -> Moduli {
-        Moduli {
-            bulk: young / (3.0 * (1.0 - 2.0 * poisson)),
-            shear: young / (2.0 * (1.0 + poisson)),
-        }
+        Moduli { bulk: young / (3.0 * (1.0 - 2.0 * poisson)), shear: young / (2.0 * (1.0 + poisson)) }
     }
 
     /// P-wave (constrained) modulus K + 4G/3 [Pa].
@@ -180,7 +177,10 @@ impl MohrCoulomb {
         let n = self.n_phi();
         let a = s.0;
         let q = s.mean();
-        let p2 = (a[0] - q).powi(2) + (a[1] - q).powi(2) + (a[2] - q).powi(2) + 2.0 * (a[3] * a[3] + a[4] * a[4] + a[5] * a[5]);
+        let p2 = (a[0] - q).powi(2)
+            + (a[1] - q).powi(2)
+            + (a[2] - q).powi(2)
+            + 2.0 * (a[3] * a[3] + a[4] * a[4] + a[5] * a[5]);
         let p = (p2 / 6.0).sqrt();
         // |a - mean(a)|^2 for a = (1, 0, -n): (2/3)(1 + n + n^2).
         let c_dev = (6.0 * (2.0 / 3.0) * (1.0 + n + n * n)).sqrt();
@@ -390,12 +390,7 @@ pub struct ZoneMaterial {
 
 impl ZoneMaterial {
     /// A material; checks the density is positive and the damping coefficients are >= 0.
-    pub fn new(
-        name: &str,
-        density: f64,
-        model: Box<dyn Constitutive>,
-        damping: ZoneDamping,
-    ) -> ContinuumResult<Self> {
+    pub fn new(name: &str, density: f64, model: Box<dyn Constitutive>, damping: ZoneDamping) -> ContinuumResult<Self> {
         let bad = |what: String| ContinuumError::InvalidMaterial { material: name.into(), what };
         if !(density.is_finite() && density > 0.0) {
             return Err(bad(format!("density must be positive, got {density} kg/m^3")));
@@ -454,7 +449,10 @@ mod tests {
                 passed += cheap as u32;
                 inside += exact as u32;
             }
-            assert!(inside > 1000 && passed * 10 > inside * 3, "c {c} phi {phi}: {passed} of {inside} elastic passed the bound");
+            assert!(
+                inside > 1000 && passed * 10 > inside * 3,
+                "c {c} phi {phi}: {passed} of {inside} elastic passed the bound"
+            );
         }
     }
 }

@@ -2,12 +2,12 @@
 //! displacements and rotations through the Green-Lagrange strain (St. Venant-Kirchhoff, plane
 //! stress), lumped masses, follower pressure, local damping, and the facet coupling API.
 
+use crate::Vec3;
 use crate::coupling::{CouplingSurface, FacetId};
 use crate::energy::ContinuumEnergy;
 use crate::error::{ContinuumError, ContinuumResult};
-use crate::stepping;
 use crate::grid::GridpointSet;
-use crate::Vec3;
+use crate::stepping;
 use nalgebra::{Matrix2, Matrix3, Matrix3x2, Vector2};
 use rayon::prelude::*;
 
@@ -31,11 +31,15 @@ impl MembraneMaterial {
     }
 
     fn check(&self) -> ContinuumResult<()> {
-        let ok = self.thickness > 0.0 && self.young > 0.0 && self.density > 0.0 && self.poisson > -1.0 && self.poisson < 0.5;
+        let ok =
+            self.thickness > 0.0 && self.young > 0.0 && self.density > 0.0 && self.poisson > -1.0 && self.poisson < 0.5;
         if ok && [self.thickness, self.young, self.density].iter().all(|v| v.is_finite()) {
             Ok(())
         } else {
-            Err(ContinuumError::InvalidMaterial { material: "membrane".into(), what: format!("needs t, E, rho > 0 and -1 < nu < 0.5, got {self:?}") })
+            Err(ContinuumError::InvalidMaterial {
+                material: "membrane".into(),
+                what: format!("needs t, E, rho > 0 and -1 < nu < 0.5, got {self:?}"),
+            })
         }
     }
 
@@ -94,7 +98,12 @@ pub struct Membrane {
 impl Membrane {
     /// A membrane from node positions [m] and triangles (counter-clockwise around the normal
     /// that positive pressure pushes along).
-    pub fn from_triangles(positions: Vec<Vec3>, triangles: Vec<[u32; 3]>, material: MembraneMaterial, settings: MembraneSettings) -> ContinuumResult<Self> {
+    pub fn from_triangles(
+        positions: Vec<Vec3>,
+        triangles: Vec<[u32; 3]>,
+        material: MembraneMaterial,
+        settings: MembraneSettings,
+    ) -> ContinuumResult<Self> {
         material.check()?;
         let nn = positions.len();
         let mut grid = GridpointSet::new(positions);
@@ -153,9 +162,19 @@ impl Membrane {
 
     /// A cylindrical membrane around the z axis: `circumferential` nodes per ring, `axial`
     /// cells along the height; triangles face outward. Node (k, j) has id `j * circumferential + k`.
-    pub fn cylinder(radius: f64, height: f64, base_z: f64, circumferential: usize, axial: usize, material: MembraneMaterial, settings: MembraneSettings) -> ContinuumResult<Self> {
+    pub fn cylinder(
+        radius: f64,
+        height: f64,
+        base_z: f64,
+        circumferential: usize,
+        axial: usize,
+        material: MembraneMaterial,
+        settings: MembraneSettings,
+    ) -> ContinuumResult<Self> {
         if circumferential < 3 || axial == 0 || !(radius > 0.0 && height > 0.0) {
-            return Err(ContinuumError::InvalidMesh("membrane cylinder needs radius, height > 0, >= 3 circumferential and >= 1 axial divisions".into()));
+            return Err(ContinuumError::InvalidMesh(
+                "membrane cylinder needs radius, height > 0, >= 3 circumferential and >= 1 axial divisions".into(),
+            ));
         }
         let nc = circumferential;
         let mut pos = Vec::with_capacity(nc * (axial + 1));
@@ -266,7 +285,8 @@ impl Membrane {
         for tri in &self.triangles {
             let x = tri.map(|n| self.grid.position[n as usize]);
             let a2 = (x[1] - x[0]).cross(&(x[2] - x[0])).norm();
-            let emax = [(x[1] - x[0]).norm(), (x[2] - x[1]).norm(), (x[0] - x[2]).norm()].into_iter().fold(0.0, f64::max);
+            let emax =
+                [(x[1] - x[0]).norm(), (x[2] - x[1]).norm(), (x[0] - x[2]).norm()].into_iter().fold(0.0, f64::max);
             dt = dt.min(a2 / emax / c);
         }
         // Local damping: see ContinuumModel::stable_time_step.
@@ -442,7 +462,10 @@ impl CouplingSurface for Membrane {
         self.triangles.len()
     }
     fn facet_nodes(&self, facet: FacetId) -> ContinuumResult<&[u32]> {
-        self.triangles.get(facet).map(|t| t.as_slice()).ok_or(ContinuumError::UnknownFacet { facet, count: self.triangles.len() })
+        self.triangles
+            .get(facet)
+            .map(|t| t.as_slice())
+            .ok_or(ContinuumError::UnknownFacet { facet, count: self.triangles.len() })
     }
     fn node_positions(&self) -> &[Vec3] {
         &self.grid.position

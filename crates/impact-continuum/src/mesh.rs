@@ -1,8 +1,8 @@
 //! Hexahedral mesh generation: a box (tests) and a cylinder of stacked layers (O-grid: a square
 //! core plus a ring, so no zone is degenerate on the axis), with named boundary face sets.
 
-use crate::error::{ContinuumError, ContinuumResult};
 use crate::Vec3;
+use crate::error::{ContinuumError, ContinuumResult};
 use std::collections::BTreeMap;
 
 /// Local node lists of the 6 hex faces, ordered so the right-hand normal points outward

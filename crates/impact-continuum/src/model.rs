@@ -2,17 +2,17 @@
 //! stress and plastic state), boundary faces and face sets, supports, quiet boundaries, the
 //! explicit step (small or large strain), the stable time step and the energy ledger.
 
+use crate::Vec3;
 use crate::coupling::{self, CouplingSurface, FacetId, FacetWeights};
 use crate::energy::ContinuumEnergy;
 use crate::error::{ContinuumError, ContinuumResult};
-use crate::stepping;
 use crate::grid::GridpointSet;
 use crate::hex::{self, HexGeometry};
 use crate::material::{PlasticState, ZoneMaterial};
-use crate::mesh::{HexMesh, HEX_FACES};
+use crate::mesh::{HEX_FACES, HexMesh};
+use crate::stepping;
 use crate::tensor::Sym3;
-use crate::zone::{zone_update, HourglassBasis, ZoneEnergy, ZoneState, ZoneStep};
-use crate::Vec3;
+use crate::zone::{HourglassBasis, ZoneEnergy, ZoneState, ZoneStep, zone_update};
 use nalgebra::Matrix3;
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -136,7 +136,10 @@ impl ContinuumModel {
     /// Masses are lumped (row sums); all nodes start free and at rest.
     pub fn new(mesh: HexMesh, materials: Vec<ZoneMaterial>, settings: ModelSettings) -> ContinuumResult<Self> {
         if !(settings.safety > 0.0 && settings.safety <= 1.0) {
-            return Err(ContinuumError::InvalidMesh(format!("safety factor must be in (0, 1], got {}", settings.safety)));
+            return Err(ContinuumError::InvalidMesh(format!(
+                "safety factor must be in (0, 1], got {}",
+                settings.safety
+            )));
         }
         let nn = mesh.nodes.len();
         if mesh.zones.len() != mesh.zone_material.len() {
@@ -204,7 +207,11 @@ impl ContinuumModel {
         keys.dedup();
         let faces: Vec<BoundaryFace> = keys
             .iter()
-            .map(|&(z, l)| BoundaryFace { nodes: HEX_FACES[l as usize].map(|a| mesh.zones[z as usize][a]), zone: z, local: l })
+            .map(|&(z, l)| BoundaryFace {
+                nodes: HEX_FACES[l as usize].map(|a| mesh.zones[z as usize][a]),
+                zone: z,
+                local: l,
+            })
             .collect();
         let mut face_sets = BTreeMap::new();
         for (name, list) in &mesh.face_sets {
@@ -416,7 +423,12 @@ impl ContinuumModel {
         coupling::triangle_facet_weights(usize::MAX, tri, &x, point)
     }
     /// Shares a point force [N] on triangle `tri` out to its 3 nodes (sum and moment kept).
-    pub fn apply_triangle_point_force(&mut self, tri: [u32; 3], point: &Vec3, force: &Vec3) -> ContinuumResult<FacetWeights> {
+    pub fn apply_triangle_point_force(
+        &mut self,
+        tri: [u32; 3],
+        point: &Vec3,
+        force: &Vec3,
+    ) -> ContinuumResult<FacetWeights> {
         let w = self.triangle_weights(tri, point)?;
         self.apply_weighted_force(&w, force)?;
         Ok(w)
@@ -426,7 +438,11 @@ impl ContinuumModel {
         self.faces.get(facet).ok_or(ContinuumError::UnknownFacet { facet, count: self.faces.len() })
     }
     fn check_zone(&self, zone: usize) -> ContinuumResult<()> {
-        if zone < self.zone_count() { Ok(()) } else { Err(ContinuumError::UnknownZone { zone, count: self.zone_count() }) }
+        if zone < self.zone_count() {
+            Ok(())
+        } else {
+            Err(ContinuumError::UnknownZone { zone, count: self.zone_count() })
+        }
     }
     fn check_node(&self, node: usize) -> ContinuumResult<()> {
         if node < self.grid.len() { Ok(()) } else { Err(ContinuumError::UnknownNode { node, count: self.grid.len() }) }
@@ -536,7 +552,11 @@ impl ContinuumModel {
                 continue;
             }
             let mat = &self.materials[self.zone_material[self.faces[f].zone as usize] as usize];
-            self.quiet.push(QuietFace { face: f as u32, rho_cp: mat.density * mat.p_wave_speed(), rho_cs: mat.density * mat.s_wave_speed() });
+            self.quiet.push(QuietFace {
+                face: f as u32,
+                rho_cp: mat.density * mat.p_wave_speed(),
+                rho_cs: mat.density * mat.s_wave_speed(),
+            });
         }
         self.quiet.sort_by_key(|q| q.face);
         self.assemble_dashpots();
@@ -604,7 +624,8 @@ impl ContinuumModel {
         let mut dt = f64::INFINITY;
         for z in 0..self.zone_count() {
             let x = self.zone_nodes[z].map(|n| pos[n as usize]);
-            let amax = HEX_FACES.iter().map(|f| hex::quad_area(&x[f[0]], &x[f[1]], &x[f[2]], &x[f[3]])).fold(0.0, f64::max);
+            let amax =
+                HEX_FACES.iter().map(|f| hex::quad_area(&x[f[0]], &x[f[1]], &x[f[2]], &x[f[3]])).fold(0.0, f64::max);
             let mat = &self.materials[self.zone_material[z] as usize];
             let l = self.geometry[z].volume / amax;
             let cp = mat.p_wave_speed();
@@ -702,11 +723,29 @@ impl ContinuumModel {
                     }
                     *jac = geo.min_jacobian.min(mid.min_jacobian);
                     let hg = matches!(integ, Integration::Reduced { .. }).then(|| HourglassBasis::new(&x, &geo.bbar));
-                    let zs = ZoneStep { kin: &mid, geo: &*geo, dx: &dx, mat, large: true, dt_prev, integration: integ, hourglass: hg.as_ref() };
+                    let zs = ZoneStep {
+                        kin: &mid,
+                        geo: &*geo,
+                        dx: &dx,
+                        mat,
+                        large: true,
+                        dt_prev,
+                        integration: integ,
+                        hourglass: hg.as_ref(),
+                    };
                     zone_update(&zs, st, force, en);
                 } else {
                     *jac = geo.min_jacobian;
-                    let zs = ZoneStep { kin: geo, geo, dx: &dx, mat, large: false, dt_prev, integration: integ, hourglass: hg_ref.get(z) };
+                    let zs = ZoneStep {
+                        kin: geo,
+                        geo,
+                        dx: &dx,
+                        mat,
+                        large: false,
+                        dt_prev,
+                        integration: integ,
+                        hourglass: hg_ref.get(z),
+                    };
                     zone_update(&zs, st, force, en);
                 }
             });
@@ -788,9 +827,23 @@ impl ContinuumModel {
                 let mut st = ZoneState::default();
                 let mut force = [Vec3::zeros(); 8];
                 let mut en = ZoneEnergy::default();
-                let elastic = ZoneMaterial { name: String::new(), density: mat.density, model: Box::new(crate::material::LinearElastic { moduli: mat.model.moduli() }), damping: Default::default() };
+                let elastic = ZoneMaterial {
+                    name: String::new(),
+                    density: mat.density,
+                    model: Box::new(crate::material::LinearElastic { moduli: mat.model.moduli() }),
+                    damping: Default::default(),
+                };
                 let g = &self.geometry[z];
-                let zs = ZoneStep { kin: g, geo: g, dx: &du, mat: &elastic, large: false, dt_prev: 0.0, integration: self.settings.integration, hourglass: self.hourglass_ref.get(z) };
+                let zs = ZoneStep {
+                    kin: g,
+                    geo: g,
+                    dx: &du,
+                    mat: &elastic,
+                    large: false,
+                    dt_prev: 0.0,
+                    integration: self.settings.integration,
+                    hourglass: self.hourglass_ref.get(z),
+                };
                 zone_update(&zs, &mut st, &mut force, &mut en);
                 for a in 0..8 {
                     f[ids[a] as usize] -= force[a];

@@ -2,11 +2,11 @@
 //! constitutive model), viscous stress, nodal forces and energy increments, for B-bar (2x2x2)
 //! and one-point (Flanagan-Belytschko hourglass) integration.
 
+use crate::Vec3;
 use crate::hex::{self, HexGeometry};
 use crate::material::{PlasticState, ZoneMaterial};
 use crate::model::Integration;
 use crate::tensor::Sym3;
-use crate::Vec3;
 use nalgebra::Matrix3;
 
 /// Inputs of one zone update.
@@ -121,7 +121,14 @@ pub(crate) fn zone_update(z: &ZoneStep, st: &mut ZoneState, force: &mut [Vec3; 8
 /// One-point zone update (uniform gradient = the volume-averaged `bbar`) with
 /// Flanagan-Belytschko stiffness hourglass control; `hg` holds the hourglass vectors (built
 /// on the current positions in large strain, the reference ones otherwise).
-fn zone_update_reduced(z: &ZoneStep, kappa: f64, hg: &HourglassBasis, st: &mut ZoneState, force: &mut [Vec3; 8], en: &mut ZoneEnergy) {
+fn zone_update_reduced(
+    z: &ZoneStep,
+    kappa: f64,
+    hg: &HourglassBasis,
+    st: &mut ZoneState,
+    force: &mut [Vec3; 8],
+    en: &mut ZoneEnergy,
+) {
     let ZoneStep { kin, geo, dx, mat, large, dt_prev, .. } = *z;
     let mo = mat.model.moduli();
     let beta = mat.damping.rayleigh.map_or(0.0, |r| r.beta);
@@ -172,4 +179,3 @@ fn zone_update_reduced(z: &ZoneStep, kappa: f64, hg: &HourglassBasis, st: &mut Z
         }
     }
 }
-

@@ -7,8 +7,8 @@
 mod common;
 use common::*;
 use impact_continuum::{
-    ContinuumModel, CouplingSurface, CylinderSpec, FacetWeights, HexMesh, LayerSpec, Membrane, MembraneMaterial, MembraneSettings,
-    ModelSettings, Vec3, ZoneDamping,
+    ContinuumModel, CouplingSurface, CylinderSpec, FacetWeights, HexMesh, LayerSpec, Membrane, MembraneMaterial,
+    MembraneSettings, ModelSettings, Vec3, ZoneDamping,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -27,7 +27,8 @@ fn layered() -> ContinuumModel {
         ],
     };
     let mesh = HexMesh::cylinder(&spec).unwrap();
-    let mats = vec![subgrade_mc(ZoneDamping::default()), capping_elastic(ZoneDamping::default()), mat(ZoneDamping::default())];
+    let mats =
+        vec![subgrade_mc(ZoneDamping::default()), capping_elastic(ZoneDamping::default()), mat(ZoneDamping::default())];
     ContinuumModel::new(mesh, mats, ModelSettings::default()).unwrap()
 }
 
@@ -65,9 +66,11 @@ fn shared_forces_keep_sum_and_moment() {
             let ids = m.facet_nodes(f).unwrap().to_vec();
             // A random interior point via random natural coordinates.
             let (s, t): (f64, f64) = (rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
-            let n = [(1.0 - s) * (1.0 - t), (1.0 + s) * (1.0 - t), (1.0 + s) * (1.0 + t), (1.0 - s) * (1.0 + t)].map(|v| 0.25 * v);
+            let n = [(1.0 - s) * (1.0 - t), (1.0 + s) * (1.0 - t), (1.0 + s) * (1.0 + t), (1.0 - s) * (1.0 + t)]
+                .map(|v| 0.25 * v);
             let p = (0..4).fold(Vec3::zeros(), |a, k| a + x[ids[k] as usize] * n[k]);
-            let force = Vec3::new(rng.random_range(-1e3..1e3), rng.random_range(-1e3..1e3), rng.random_range(-1e3..1e3));
+            let force =
+                Vec3::new(rng.random_range(-1e3..1e3), rng.random_range(-1e3..1e3), rng.random_range(-1e3..1e3));
             let w = m.apply_point_force(f, &p, &force).unwrap();
             check(&w, &x, &force, &p, &mut rng);
             // Triangle split: the point lies in one of the two triangles.
@@ -92,7 +95,8 @@ fn shared_forces_keep_sum_and_moment() {
     assert!((w.point - c).norm() < 1e-12);
     assert!(m.facet_weights(f0, &(c + Vec3::new(1.0, 0.0, 0.0))).is_err());
     // Membrane triangles.
-    let mut mem = Membrane::cylinder(0.15, 0.3, 0.0, 24, 6, MembraneMaterial::paper(), MembraneSettings::default()).unwrap();
+    let mut mem =
+        Membrane::cylinder(0.15, 0.3, 0.0, 24, 6, MembraneMaterial::paper(), MembraneSettings::default()).unwrap();
     let xm = mem.positions().to_vec();
     for f in 0..mem.facet_count() {
         let ids = mem.facet_nodes(f).unwrap().to_vec();
@@ -126,7 +130,10 @@ fn facet_velocity_reproduces_rigid_motion() {
         let ids = m.facet_nodes(f).unwrap().to_vec();
         let (s, t): (f64, f64) = (rng.random_range(0.0..1.0), rng.random_range(0.0..1.0));
         let x = m.positions();
-        let p = x[ids[0] as usize] * ((1.0 - s) * (1.0 - t)) + x[ids[1] as usize] * (s * (1.0 - t)) + x[ids[2] as usize] * (s * t) + x[ids[3] as usize] * ((1.0 - s) * t);
+        let p = x[ids[0] as usize] * ((1.0 - s) * (1.0 - t))
+            + x[ids[1] as usize] * (s * (1.0 - t))
+            + x[ids[2] as usize] * (s * t)
+            + x[ids[3] as usize] * ((1.0 - s) * t);
         let v = m.facet_velocity_at(f, &p).unwrap();
         assert!((v - (v0 + w.cross(&p))).norm() < 1e-12, "facet {f}");
     }

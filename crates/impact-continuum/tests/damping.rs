@@ -92,7 +92,12 @@ fn undamped_and_locally_damped_balances_close() {
         m.step(dt).unwrap();
     }
     let e = *m.energy();
-    println!("undamped: kinetic+elastic {:.6e} J vs initial {:.6e} J, balance {:.2e}", e.kinetic + e.elastic, e.initial, e.relative_balance_error());
+    println!(
+        "undamped: kinetic+elastic {:.6e} J vs initial {:.6e} J, balance {:.2e}",
+        e.kinetic + e.elastic,
+        e.initial,
+        e.relative_balance_error()
+    );
     assert!(e.relative_balance_error() < 1e-9);
     assert!(e.damping() == 0.0);
     let mut m = column_in_first_mode(ZoneDamping { local: 0.5, rayleigh: None }, h, n);
@@ -101,7 +106,12 @@ fn undamped_and_locally_damped_balances_close() {
         m.step(dt).unwrap();
     }
     let e = *m.energy();
-    println!("local: kinetic+elastic {:.6e} J, damped {:.6e} J, balance {:.2e}", e.kinetic + e.elastic, e.damping_local, e.relative_balance_error());
+    println!(
+        "local: kinetic+elastic {:.6e} J, damped {:.6e} J, balance {:.2e}",
+        e.kinetic + e.elastic,
+        e.damping_local,
+        e.relative_balance_error()
+    );
     assert!(e.damping_local > 0.9 * e.initial);
     assert!(e.relative_balance_error() < 0.01);
 }
@@ -113,7 +123,9 @@ fn undamped_and_locally_damped_balances_close() {
 fn damping_is_booked_to_the_damped_material() {
     use impact_continuum::{CylinderSpec, HexMesh, LayerSpec};
     let f1 = 100.0;
-    for damping in [ZoneDamping::local_for_ratio(0.114), ZoneDamping { local: 0.0, rayleigh: Some(Rayleigh::balanced(0.114, f1)) }] {
+    for damping in
+        [ZoneDamping::local_for_ratio(0.114), ZoneDamping { local: 0.0, rayleigh: Some(Rayleigh::balanced(0.114, f1)) }]
+    {
         let spec = CylinderSpec {
             radius: 0.05,
             base_z: 0.0,
@@ -126,7 +138,12 @@ fn damping_is_booked_to_the_damped_material() {
             ],
         };
         let mesh = HexMesh::cylinder(&spec).unwrap();
-        let mut m = ContinuumModel::new(mesh, vec![capping_elastic(ZoneDamping::default()), mat(damping)], ModelSettings::default()).unwrap();
+        let mut m = ContinuumModel::new(
+            mesh,
+            vec![capping_elastic(ZoneDamping::default()), mat(damping)],
+            ModelSettings::default(),
+        )
+        .unwrap();
         m.support("bottom", impact_continuum::Support::Fixed).unwrap();
         let dt = m.stable_time_step();
         for k in 0..2000 {

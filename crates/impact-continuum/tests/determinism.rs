@@ -4,7 +4,9 @@
 
 mod common;
 use common::*;
-use impact_continuum::{ContinuumModel, CylinderSpec, HexMesh, LayerSpec, ModelSettings, Rayleigh, Support, Vec3, ZoneDamping};
+use impact_continuum::{
+    ContinuumModel, CylinderSpec, HexMesh, LayerSpec, ModelSettings, Rayleigh, Support, Vec3, ZoneDamping,
+};
 
 fn run(large: bool) -> (Vec<u64>, Vec<u64>) {
     let spec = CylinderSpec {
@@ -25,7 +27,8 @@ fn run(large: bool) -> (Vec<u64>, Vec<u64>) {
         capping_elastic(ZoneDamping::default()),
         mat(ZoneDamping { local: 0.0, rayleigh: Some(Rayleigh::stiffness_proportional(0.114, 200.0)) }),
     ];
-    let settings = ModelSettings { gravity: Vec3::new(0.0, 0.0, -9.81), large_strain: large, ..ModelSettings::default() };
+    let settings =
+        ModelSettings { gravity: Vec3::new(0.0, 0.0, -9.81), large_strain: large, ..ModelSettings::default() };
     let mut m = ContinuumModel::new(mesh, mats, settings).unwrap();
     m.support("bottom", Support::Fixed).unwrap();
     m.set_quiet("side_capping").unwrap();
@@ -48,7 +51,9 @@ fn run(large: bool) -> (Vec<u64>, Vec<u64>) {
         }
     }
     let e = m.energy();
-    let en = [e.kinetic, e.elastic, e.plastic, e.damping(), e.work_applied, e.work_gravity, e.work_boundary].map(f64::to_bits).to_vec();
+    let en = [e.kinetic, e.elastic, e.plastic, e.damping(), e.work_applied, e.work_gravity, e.work_boundary]
+        .map(f64::to_bits)
+        .to_vec();
     (bits, en)
 }
 

@@ -76,7 +76,8 @@ fn drop_sphere(damping: ZoneDamping) -> Outcome {
         rebound: v.z,
         energy_error: (ke0 - ke1 - layer).abs() / ke0,
         // Layer momentum = contact impulse + support impulse; contact impulse = -sphere change.
-        momentum_error: ((p_layer - impulse_layer.z - impulse_support).abs() + (impulse_layer.z + dp_sphere).abs()) / dp_sphere.abs(),
+        momentum_error: ((p_layer - impulse_layer.z - impulse_support).abs() + (impulse_layer.z + dp_sphere).abs())
+            / dp_sphere.abs(),
         work_error: (e.work_applied - (ke0 - ke1)).abs() / ke0,
         damping: e.damping(),
     }
@@ -86,7 +87,8 @@ fn drop_sphere(damping: ZoneDamping) -> Outcome {
 #[test]
 fn sphere_drop_balances_and_damping_lowers_the_rebound() {
     let elastic = drop_sphere(ZoneDamping::default());
-    let damped = drop_sphere(ZoneDamping { local: 0.0, rayleigh: Some(Rayleigh::stiffness_proportional(0.114, 200.0)) });
+    let damped =
+        drop_sphere(ZoneDamping { local: 0.0, rayleigh: Some(Rayleigh::stiffness_proportional(0.114, 200.0)) });
     for (name, o) in [("elastic", &elastic), ("damped", &damped)] {
         println!(
             "{name}: rebound {:.4} m/s, energy error {:.3e}, momentum error {:.3e}, work error {:.3e}, E_d {:.4e} J",

@@ -29,7 +29,9 @@ fn drive(m: &mut ContinuumModel, steps: usize, dt: f64, field: impl Fn(&Vec3) ->
 }
 
 fn max_stress(m: &ContinuumModel) -> f64 {
-    (0..m.zone_count()).flat_map(|z| m.gauss_stresses(z).unwrap().iter().flat_map(|s| s.0)).fold(0.0f64, |a, v| a.max(v.abs()))
+    (0..m.zone_count())
+        .flat_map(|z| m.gauss_stresses(z).unwrap().iter().flat_map(|s| s.0))
+        .fold(0.0f64, |a, v| a.max(v.abs()))
 }
 
 /// Rigid 90 degree rotation: large strain keeps the stress at round-off (< 1e-6 E), small
@@ -55,7 +57,9 @@ fn rotation_is_stress_free_and_stress_turns_with_the_body() {
     let mut reduced = block_with(true, Integration::Reduced { hourglass: 0.1 });
     drive(&mut reduced, steps, dt, turn);
     let (s_small, s_large, s_red) = (max_stress(&small), max_stress(&large), max_stress(&reduced));
-    println!("rigid rotation: max stress small strain {s_small:.3e} Pa, large strain {s_large:.3e} Pa (reduced {s_red:.3e} Pa)");
+    println!(
+        "rigid rotation: max stress small strain {s_small:.3e} Pa, large strain {s_large:.3e} Pa (reduced {s_red:.3e} Pa)"
+    );
     assert!(s_large < 1e-6 * e, "large strain rotation stress {s_large}");
     assert!(s_red < 1e-6 * e, "reduced large strain rotation stress {s_red}");
     assert!(s_small > 1e-2 * e, "small strain should show spurious stress, got {s_small}");
@@ -69,7 +73,12 @@ fn rotation_is_stress_free_and_stress_turns_with_the_body() {
     drive(&mut m, steps, dt, turn);
     let after = m.zone_stress(0).unwrap();
     println!("before turn {:?}\nafter turn  {:?}", before.0, after.0);
-    assert!((after.0[1] - before.0[0]).abs() < 0.01 * before.0[0].abs(), "sigma_yy {} vs sigma_xx before {}", after.0[1], before.0[0]);
+    assert!(
+        (after.0[1] - before.0[0]).abs() < 0.01 * before.0[0].abs(),
+        "sigma_yy {} vs sigma_xx before {}",
+        after.0[1],
+        before.0[0]
+    );
     assert!((after.0[0] - before.0[1]).abs() < 0.01 * before.0[0].abs());
     assert!((after.0[2] - before.0[2]).abs() < 0.01 * before.0[0].abs());
     // A 45 degree turn tests the sense of rotation: sigma'_xy = (sxx - syy) sin cos.

@@ -84,7 +84,8 @@ fn pressurised_cylinder_matches_thin_shell_theory() {
 /// Green-Lagrange strain is invariant under rotation; a small-strain membrane would not be).
 #[test]
 fn membrane_rotation_is_stress_free() {
-    let mut m = Membrane::cylinder(0.15, 0.3, 0.0, 24, 6, MembraneMaterial::paper(), MembraneSettings::default()).unwrap();
+    let mut m =
+        Membrane::cylinder(0.15, 0.3, 0.0, 24, 6, MembraneMaterial::paper(), MembraneSettings::default()).unwrap();
     let steps = 1000;
     let dt = 0.5 * m.stable_time_step();
     let th = std::f64::consts::FRAC_PI_2 / steps as f64;

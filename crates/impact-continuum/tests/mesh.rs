@@ -5,7 +5,9 @@
 
 mod common;
 use common::*;
-use impact_continuum::{ContinuumModel, CouplingSurface, CylinderSpec, HexMesh, LayerSpec, ModelSettings, Support, Vec3, ZoneDamping};
+use impact_continuum::{
+    ContinuumModel, CouplingSurface, CylinderSpec, HexMesh, LayerSpec, ModelSettings, Support, Vec3, ZoneDamping,
+};
 
 fn spec(n: usize) -> CylinderSpec {
     CylinderSpec {
@@ -79,7 +81,9 @@ fn cylinder_geometry_and_face_sets() {
 fn uniaxial_patch_test_on_the_o_grid() {
     let n = 4;
     let mesh = HexMesh::cylinder(&spec(n)).unwrap();
-    let mut m = ContinuumModel::new(mesh, vec![mat(ZoneDamping { local: 0.8, rayleigh: None })], ModelSettings::default()).unwrap();
+    let mut m =
+        ContinuumModel::new(mesh, vec![mat(ZoneDamping { local: 0.8, rayleigh: None })], ModelSettings::default())
+            .unwrap();
     // Base on z rollers; the centre node pinned and one node on the x axis held in y.
     for node in m.face_set_nodes("bottom").unwrap() {
         let x = m.positions()[node as usize];
@@ -117,7 +121,9 @@ fn uniaxial_patch_test_on_the_o_grid() {
 #[test]
 fn oedometer_in_a_ring_on_the_o_grid() {
     let mesh = HexMesh::cylinder(&spec(4)).unwrap();
-    let mut m = ContinuumModel::new(mesh, vec![mat(ZoneDamping { local: 0.8, rayleigh: None })], ModelSettings::default()).unwrap();
+    let mut m =
+        ContinuumModel::new(mesh, vec![mat(ZoneDamping { local: 0.8, rayleigh: None })], ModelSettings::default())
+            .unwrap();
     m.support("side", Support::Normal).unwrap();
     m.support("bottom", Support::Roller(2)).unwrap();
     let load = 50e3;
@@ -139,7 +145,10 @@ fn oedometer_in_a_ring_on_the_o_grid() {
             u.dot(&Vec3::new(x.x, x.y, 0.0).normalize()).abs()
         })
         .fold(0.0, f64::max);
-    println!("ring oedometer: settlement {settle:.6e} vs {expect:.6e} m, max radial {radial:.2e} m, balance {:.2e}", m.energy().relative_balance_error());
+    println!(
+        "ring oedometer: settlement {settle:.6e} vs {expect:.6e} m, max radial {radial:.2e} m, balance {:.2e}",
+        m.energy().relative_balance_error()
+    );
     assert!((settle - expect).abs() < 0.01 * expect);
     assert!(radial < 1e-12);
     assert!(m.energy().relative_balance_error() < 0.01);

@@ -6,7 +6,8 @@
 mod common;
 use common::*;
 use impact_continuum::{
-    Constitutive, ContinuumModel, HexMesh, ModelSettings, MohrCoulomb, PlasticState, Support, Sym3, Vec3, ZoneDamping, ZoneMaterial,
+    Constitutive, ContinuumModel, HexMesh, ModelSettings, MohrCoulomb, PlasticState, Support, Sym3, Vec3, ZoneDamping,
+    ZoneMaterial,
 };
 
 /// Triaxial test on a 1 m cube of 2x2x2 zones: confining pressure `s3` [Pa], then the top

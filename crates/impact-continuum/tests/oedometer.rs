@@ -64,7 +64,12 @@ fn self_weight_settlement_and_gravity_work() {
     let s = -m.displacement(top[0] as usize).unwrap().z;
     let expect = rho * g * h * h / (2.0 * e_oed(e, nu));
     let en = m.energy();
-    println!("self weight: settlement {s:.6e} m vs {expect:.6e} m, W_g {:.4e} J, elastic {:.4e} J, balance {:.2e}", en.work_gravity, en.elastic, en.relative_balance_error());
+    println!(
+        "self weight: settlement {s:.6e} m vs {expect:.6e} m, W_g {:.4e} J, elastic {:.4e} J, balance {:.2e}",
+        en.work_gravity,
+        en.elastic,
+        en.relative_balance_error()
+    );
     assert!((s - expect).abs() < 0.01 * expect);
     // Static: the elastic energy is half the work of gravity (linear response).
     assert!((en.elastic - 0.5 * en.work_gravity).abs() < 0.01 * en.elastic);

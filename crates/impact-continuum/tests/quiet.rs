@@ -45,7 +45,10 @@ fn incident_and_reflected(quiet: bool) -> (f64, f64, f64) {
 fn quiet_base_absorbs_the_wave() {
     let (inc, refl, absorbed) = incident_and_reflected(true);
     let (inc_f, refl_f, _) = incident_and_reflected(false);
-    println!("quiet: incident {inc:.1} Pa, reflected {refl:.1} Pa ({:.2}%), boundary/applied work {absorbed:.3}", 100.0 * refl / inc);
+    println!(
+        "quiet: incident {inc:.1} Pa, reflected {refl:.1} Pa ({:.2}%), boundary/applied work {absorbed:.3}",
+        100.0 * refl / inc
+    );
     println!("fixed: incident {inc_f:.1} Pa, reflected {refl_f:.1} Pa ({:.2}%)", 100.0 * refl_f / inc_f);
     assert!(refl < 0.1 * inc, "quiet reflection {refl} vs incident {inc}");
     assert!(refl_f > 0.9 * inc_f, "fixed reflection {refl_f} vs incident {inc_f}");
@@ -56,7 +59,7 @@ fn quiet_base_absorbs_the_wave() {
 /// quiet base (rho Cs tangential dashpots) absorbs it: reflection below 10% of the incident.
 #[test]
 fn quiet_base_absorbs_a_shear_wave() {
-    use impact_continuum::{CouplingSurface, HexMesh, ContinuumModel, Vec3};
+    use impact_continuum::{ContinuumModel, CouplingSurface, HexMesh, Vec3};
     let (h, n) = (0.01, 100);
     let len = h * n as f64;
     let mesh = HexMesh::boxed(Vec3::zeros(), Vec3::new(h, h, len), [1, 1, n], 0).unwrap();

@@ -90,7 +90,11 @@ fn reduced_wave_and_balance() {
     let t = hist[k - 1].0 + (0.5 * sigma - hist[k - 1].1) / (hist[k].1 - hist[k - 1].1) * dt;
     let plateau: Vec<f64> = hist.iter().filter(|(tt, _)| *tt > depth / cp + 1e-3).map(|p| p.1).collect();
     let mean = plateau.iter().sum::<f64>() / plateau.len() as f64;
-    println!("reduced wave: arrival {t:.5e} vs {:.5e} s, stress {mean:.1} vs {sigma:.1} Pa, balance {:.2e}", depth / cp, m.energy().relative_balance_error());
+    println!(
+        "reduced wave: arrival {t:.5e} vs {:.5e} s, stress {mean:.1} vs {sigma:.1} Pa, balance {:.2e}",
+        depth / cp,
+        m.energy().relative_balance_error()
+    );
     assert!((t - depth / cp).abs() < 0.02 * depth / cp);
     assert!((mean - sigma).abs() < 0.02 * sigma);
     assert!(m.energy().relative_balance_error() < 1e-9);

@@ -3,7 +3,7 @@
 
 mod common;
 use common::*;
-use impact_continuum::{HexMesh, ModelSettings, Vec3, ZoneDamping, ContinuumModel, CylinderSpec, LayerSpec};
+use impact_continuum::{ContinuumModel, CylinderSpec, HexMesh, LayerSpec, ModelSettings, Vec3, ZoneDamping};
 
 fn check(m: &ContinuumModel, label: &str) {
     let w = m.max_frequency(400);

@@ -41,7 +41,11 @@ fn compression_wave_arrival_and_amplitude() {
     let plateau: Vec<f64> = history.iter().filter(|(t, _)| *t > t_arr + 1e-3).map(|&(_, s)| s).collect();
     let mean = plateau.iter().sum::<f64>() / plateau.len() as f64;
     let amp_err = (mean - sigma).abs() / sigma;
-    println!("arrival {t_cross:.6e} s vs {t_arr:.6e} s ({:.3}%), stress {mean:.1} Pa vs {sigma:.1} Pa ({:.3}%)", arr_err * 100.0, amp_err * 100.0);
+    println!(
+        "arrival {t_cross:.6e} s vs {t_arr:.6e} s ({:.3}%), stress {mean:.1} Pa vs {sigma:.1} Pa ({:.3}%)",
+        arr_err * 100.0,
+        amp_err * 100.0
+    );
     assert!(arr_err < 0.02, "arrival error {arr_err}");
     assert!(amp_err < 0.02, "amplitude error {amp_err}");
 }

@@ -10,11 +10,7 @@ use impact_dem::isa::{Isa, set_isa, set_reference_pair_kernel};
 /// CPU time of this thread [s] (/proc/thread-self/schedstat, immune to time sharing).
 fn cpu_now() -> f64 {
     let t = std::fs::read_to_string("/proc/thread-self/schedstat").unwrap_or_default();
-    t.split_whitespace()
-        .next()
-        .and_then(|x| x.parse::<f64>().ok())
-        .unwrap_or(0.0)
-        * 1e-9
+    t.split_whitespace().next().and_then(|x| x.parse::<f64>().ok()).unwrap_or(0.0) * 1e-9
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -25,9 +21,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let rounds: usize = a[4].parse()?;
     let threads: usize = a[5].parse()?;
     let mode = a.get(6).cloned().unwrap_or_else(|| "pairs".into());
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
     pool.install(|| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
         let mut atoms = parse_liggghts_data(&std::fs::read_to_string(path)?, path)?;
         if warm == 0 {
@@ -40,17 +34,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             Some("linear") => BenchModel::Linear,
             _ => BenchModel::Hertz,
         };
-        let opts = BenchOptions {
-            model,
-            ..Default::default()
-        };
+        let opts = BenchOptions { model, ..Default::default() };
         let mut w = build_settle_world(&atoms, &opts)?;
         w.cycle(warm)?;
-        println!(
-            "contacts {} candidates {}",
-            w.pair_contact_count(),
-            w.neighbour_pair_count()
-        );
+        println!("contacts {} candidates {}", w.pair_contact_count(), w.neighbour_pair_count());
         let (mut ta, mut tb) = (0.0, 0.0);
         for _ in 0..rounds {
             for scalar in [false, true] {
@@ -70,11 +57,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         }
         let n = (rounds as u64 * per) as f64;
-        println!(
-            "{mode}: A {:.1} us/step, B {:.1} us/step",
-            ta / n * 1e6,
-            tb / n * 1e6
-        );
+        println!("{mode}: A {:.1} us/step, B {:.1} us/step", ta / n * 1e6, tb / n * 1e6);
         Ok(())
     })
     .map_err(|e| e as Box<dyn std::error::Error>)

@@ -4,28 +4,15 @@ use impact_dem::bench::{BenchModel, BenchOptions, run_settle};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
-    let path = args
-        .get(1)
-        .map(String::as_str)
-        .unwrap_or("../shared/bench/packing_10k.data");
-    let steps: u64 = args
-        .get(2)
-        .map(|s| s.parse())
-        .transpose()?
-        .unwrap_or(20_000);
+    let path = args.get(1).map(String::as_str).unwrap_or("../shared/bench/packing_10k.data");
+    let steps: u64 = args.get(2).map(|s| s.parse()).transpose()?.unwrap_or(20_000);
     let threads: usize = args.get(3).map(|s| s.parse()).transpose()?.unwrap_or(1);
     let model = match args.get(4).map(String::as_str) {
         Some("linear") => BenchModel::Linear,
         _ => BenchModel::Hertz,
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()?;
-    let mut opts = BenchOptions {
-        steps,
-        model,
-        ..Default::default()
-    };
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+    let mut opts = BenchOptions { steps, model, ..Default::default() };
     if let Some(skin) = args.get(5) {
         opts.skin = skin.parse()?;
     }
@@ -43,15 +30,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         r.kinetic_rotational
     );
     // Every digit, to compare two builds bit for bit.
-    println!(
-        "exact ke {:e} J rke {:e} J",
-        r.kinetic_translational, r.kinetic_rotational
-    );
-    println!(
-        "sphere-steps/s: {:.4e} (process cpu {:.2} s)",
-        r.sphere_steps_per_s,
-        process_cpu()
-    );
+    println!("exact ke {:e} J rke {:e} J", r.kinetic_translational, r.kinetic_rotational);
+    println!("sphere-steps/s: {:.4e} (process cpu {:.2} s)", r.sphere_steps_per_s, process_cpu());
     if let Some(t) = impact_dem::stage_timers::report() {
         println!("stage thread-CPU: {t}");
     }

@@ -30,22 +30,14 @@ pub struct DataAtom {
 pub fn parse_liggghts_data(text: &str, path: &str) -> DemResult<Vec<DataAtom>> {
     let mut atoms = Vec::new();
     let mut in_atoms = false;
-    let err = |line: usize, detail: String| DemError::Input {
-        path: path.to_string(),
-        line,
-        detail,
-    };
+    let err = |line: usize, detail: String| DemError::Input { path: path.to_string(), line, detail };
     for (ln, raw) in text.lines().enumerate() {
         let line = raw.split('#').next().unwrap_or("").trim();
         if line.is_empty() {
             continue;
         }
         let first = line.split_whitespace().next().unwrap_or("");
-        if first
-            .chars()
-            .next()
-            .is_some_and(|c| c.is_ascii_alphabetic())
-        {
+        if first.chars().next().is_some_and(|c| c.is_ascii_alphabetic()) {
             in_atoms = first == "Atoms";
             continue;
         }
@@ -54,24 +46,11 @@ pub fn parse_liggghts_data(text: &str, path: &str) -> DemResult<Vec<DataAtom>> {
         }
         let f: Vec<&str> = line.split_whitespace().collect();
         if f.len() < 7 {
-            return Err(err(
-                ln + 1,
-                format!(
-                    "expected `id type diameter density x y z`, got {} fields",
-                    f.len()
-                ),
-            ));
+            return Err(err(ln + 1, format!("expected `id type diameter density x y z`, got {} fields", f.len())));
         }
-        let num = |k: usize| {
-            f[k].parse::<f64>()
-                .map_err(|e| err(ln + 1, format!("field {}: {e}", k + 1)))
-        };
-        let id = f[0]
-            .parse::<u64>()
-            .map_err(|e| err(ln + 1, format!("atom id: {e}")))?;
-        let kind = f[1]
-            .parse::<u32>()
-            .map_err(|e| err(ln + 1, format!("atom type: {e}")))?;
+        let num = |k: usize| f[k].parse::<f64>().map_err(|e| err(ln + 1, format!("field {}: {e}", k + 1)));
+        let id = f[0].parse::<u64>().map_err(|e| err(ln + 1, format!("atom id: {e}")))?;
+        let kind = f[1].parse::<u32>().map_err(|e| err(ln + 1, format!("atom type: {e}")))?;
         atoms.push(DataAtom {
             id,
             kind,
@@ -110,11 +89,7 @@ pub struct BenchOptions {
 
 impl Default for BenchOptions {
     fn default() -> Self {
-        Self {
-            steps: 20_000,
-            model: BenchModel::Hertz,
-            skin: 0.001,
-        }
+        Self { steps: 20_000, model: BenchModel::Hertz, skin: 0.001 }
     }
 }
 
@@ -180,10 +155,7 @@ pub fn build_settle_world(atoms: &[DataAtom], opts: &BenchOptions) -> DemResult<
             return Err(DemError::Input {
                 path: String::new(),
                 line: 0,
-                detail: format!(
-                    "atom {} has density {} kg/m^3, expected one material of {density}",
-                    a.id, a.density
-                ),
+                detail: format!("atom {} has density {} kg/m^3, expected one material of {density}", a.id, a.density),
             });
         }
         w.add_sphere(a.pos, 0.5 * a.diameter, mat)?;

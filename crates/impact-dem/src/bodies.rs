@@ -42,25 +42,13 @@ impl RigidSlot {
     /// `masses` [kg], in member order.
     pub fn new(body: RigidBody, offsets: Vec<Vec3>, masses: &[f64]) -> Self {
         let member_mass = masses.iter().sum();
-        let member_moment = offsets
-            .iter()
-            .zip(masses)
-            .fold(Vec3::zeros(), |acc, (o, &m)| acc + o * m);
-        RigidSlot {
-            body,
-            offsets,
-            member_mass,
-            member_moment,
-            meshes: Vec::new(),
-        }
+        let member_moment = offsets.iter().zip(masses).fold(Vec3::zeros(), |acc, (o, &m)| acc + o * m);
+        RigidSlot { body, offsets, member_mass, member_moment, meshes: Vec::new() }
     }
 
     /// Body pose as an isometry (centre, orientation).
     pub fn pose(&self) -> Isometry3<f64> {
-        Isometry3::from_parts(
-            Translation3::from(self.body.position),
-            self.body.orientation,
-        )
+        Isometry3::from_parts(Translation3::from(self.body.position), self.body.orientation)
     }
 
     /// Places the members (`v + w x r`, spin w) and the riding meshes at the body's state.
@@ -101,9 +89,6 @@ impl RigidSlot {
     /// One step of `dt` [s]; returns this body's energy terms.
     pub fn advance(&mut self, dt: f64, gravity: Vec3) -> BodyEnergy {
         let damping = self.body.advance(dt);
-        BodyEnergy {
-            gravity_work: self.body.mass() * gravity.dot(&self.body.velocity) * dt,
-            damping,
-        }
+        BodyEnergy { gravity_work: self.body.mass() * gravity.dot(&self.body.velocity) * dt, damping }
     }
 }

@@ -102,28 +102,16 @@ impl BondParams {
         ];
         for (what, value) in positive {
             if !(value.is_finite() && value > 0.0) {
-                return Err(BondError::OutOfRange {
-                    what,
-                    rule: "finite and positive",
-                    value,
-                });
+                return Err(BondError::OutOfRange { what, rule: "finite and positive", value });
             }
         }
         let phi = self.friction_angle;
         if !(phi.is_finite() && (0.0..PI / 2.0).contains(&phi)) {
-            return Err(BondError::OutOfRange {
-                what: "friction angle",
-                rule: "in [0, pi/2) rad",
-                value: phi,
-            });
+            return Err(BondError::OutOfRange { what: "friction angle", rule: "in [0, pi/2) rad", value: phi });
         }
         let b = self.moment_factor;
         if !(b.is_finite() && (0.0..=1.0).contains(&b)) {
-            return Err(BondError::OutOfRange {
-                what: "moment contribution factor",
-                rule: "in [0, 1]",
-                value: b,
-            });
+            return Err(BondError::OutOfRange { what: "moment contribution factor", rule: "in [0, 1]", value: b });
         }
         Ok(())
     }
@@ -169,12 +157,7 @@ impl BondGeometry {
     /// The disc of radius `radius` [m].
     pub fn new(radius: f64) -> BondGeometry {
         let r2 = radius * radius;
-        BondGeometry {
-            radius,
-            area: PI * r2,
-            bending_moment: PI * r2 * r2 / 4.0,
-            polar_moment: PI * r2 * r2 / 2.0,
-        }
+        BondGeometry { radius, area: PI * r2, bending_moment: PI * r2 * r2 / 4.0, polar_moment: PI * r2 * r2 / 2.0 }
     }
 }
 
@@ -243,10 +226,8 @@ impl BondState {
         let g = geometry;
         let b = params.moment_factor;
         BondStresses {
-            tensile: -self.normal_force / g.area
-                + b * self.bending_moment.norm() * g.radius / g.bending_moment,
-            shear: self.shear_force.norm() / g.area
-                + b * self.twisting_moment.abs() * g.radius / g.polar_moment,
+            tensile: -self.normal_force / g.area + b * self.bending_moment.norm() * g.radius / g.bending_moment,
+            shear: self.shear_force.norm() / g.area + b * self.twisting_moment.abs() * g.radius / g.polar_moment,
         }
     }
 
@@ -378,10 +359,7 @@ pub struct BondUpdate {
 ///
 /// A broken bond, or a pair with coincident centres, returns zero loads and no event.
 pub fn update(state: &mut BondState, params: &BondParams, kin: &PairKinematics) -> BondUpdate {
-    const NONE: BondUpdate = BondUpdate {
-        loads: BondLoads::ZERO,
-        broken: None,
-    };
+    const NONE: BondUpdate = BondUpdate { loads: BondLoads::ZERO, broken: None };
     if state.broken {
         return NONE;
     }
@@ -389,12 +367,7 @@ pub fn update(state: &mut BondState, params: &BondParams, kin: &PairKinematics) 
         return NONE;
     };
     let dt = kin.dt;
-    rotate_into_plane(
-        state,
-        &n,
-        &(kin.angular_velocity1 + kin.angular_velocity2),
-        dt,
-    );
+    rotate_into_plane(state, &n, &(kin.angular_velocity1 + kin.angular_velocity2), dt);
 
     let geometry = params.geometry(kin.radius1, kin.radius2);
     let xc = kin.contact_point(&n);
@@ -428,13 +401,7 @@ pub fn update(state: &mut BondState, params: &BondParams, kin: &PairKinematics) 
         state.broken = true;
         return BondUpdate {
             loads: BondLoads::ZERO,
-            broken: Some(BondBreak {
-                mode,
-                stress,
-                strength,
-                energy,
-                position: xc,
-            }),
+            broken: Some(BondBreak { mode, stress, strength, energy, position: xc }),
         };
     }
 
@@ -564,12 +531,8 @@ impl BondSet {
         let params = &self.params;
         let kinds = &self.kinds;
         let pairs = &self.pairs;
-        self.states
-            .par_iter_mut()
-            .zip(self.loads.par_iter_mut())
-            .zip(self.events.par_iter_mut())
-            .enumerate()
-            .for_each(|(b, ((state, load), event))| {
+        self.states.par_iter_mut().zip(self.loads.par_iter_mut()).zip(self.events.par_iter_mut()).enumerate().for_each(
+            |(b, ((state, load), event))| {
                 let [i, j] = pairs[b];
                 let Some(p) = params.get(kinds[b] as usize) else {
                     *load = BondLoads::ZERO;
@@ -579,7 +542,8 @@ impl BondSet {
                 let u = update(state, p, &kinematics(i, j));
                 *load = u.loads;
                 *event = u.broken;
-            });
+            },
+        );
         for (b, e) in self.events.iter().enumerate() {
             if let Some(event) = e {
                 self.breakage_energy += event.energy;
@@ -628,11 +592,7 @@ impl BondSet {
     /// The stiffness a bond adds to each of its spheres, for the time step: calls
     /// `add(sphere, translational [N/m], rotational [N m/rad])` for both spheres of every
     /// intact bond.
-    pub fn stiffness_per_sphere(
-        &self,
-        radius: impl Fn(u32) -> f64,
-        mut add: impl FnMut(u32, f64, f64),
-    ) {
+    pub fn stiffness_per_sphere(&self, radius: impl Fn(u32) -> f64, mut add: impl FnMut(u32, f64, f64)) {
         for (b, s) in self.states.iter().enumerate() {
             if s.broken {
                 continue;

@@ -52,17 +52,8 @@ impl Roots {
 /// Computes one contact. `shear` is the persistent tangential state: the shear displacement
 /// [m] for Hertz, the shear force [N] for the linear model.
 #[inline(always)]
-pub(crate) fn contact_force(
-    c: &ContactConsts,
-    inp: &ContactInput,
-    shear: &mut Vec3,
-    dt: f64,
-) -> ContactOutput {
-    let roots = if c.kind == 1 {
-        Roots::of(inp.dn)
-    } else {
-        Roots { sq: 0.0, qd: 0.0 }
-    };
+pub(crate) fn contact_force(c: &ContactConsts, inp: &ContactInput, shear: &mut Vec3, dt: f64) -> ContactOutput {
+    let roots = if c.kind == 1 { Roots::of(inp.dn) } else { Roots { sq: 0.0, qd: 0.0 } };
     contact_force_with(c, inp, shear, dt, roots)
 }
 
@@ -132,26 +123,12 @@ fn hertz(
     }
     *s = sh;
     let strain = 0.4 * kn * dn * dn + 0.5 * kt * sh.dot(&sh);
-    ContactOutput {
-        f: n * fnorm + ft,
-        tor: n.cross(&ft),
-        slip,
-        dash,
-        strain,
-    }
+    ContactOutput { f: n * fnorm + ft, tor: n.cross(&ft), slip, dash, strain }
 }
 
 /// PFC linear model: incremental shear force with Coulomb slip, optional dashpots.
 #[inline(always)]
-fn linear(
-    c: &ContactConsts,
-    n: Vec3,
-    dn: f64,
-    vn: f64,
-    vtr: Vec3,
-    fs: &mut Vec3,
-    dt: f64,
-) -> ContactOutput {
+fn linear(c: &ContactConsts, n: Vec3, dn: f64, vn: f64, vtr: Vec3, fs: &mut Vec3, dt: f64) -> ContactOutput {
     let fn_spring = c.c_kn * dn;
     let mut fnorm = fn_spring - c.c_gn * vn;
     let mut dash = c.c_gn * vn * vn * dt;
@@ -185,13 +162,7 @@ fn linear(
     if c.c_kt > 0.0 {
         strain += 0.5 * f.dot(&f) / c.c_kt;
     }
-    ContactOutput {
-        f: n * fnorm + ft,
-        tor: n.cross(&ft),
-        slip,
-        dash,
-        strain,
-    }
+    ContactOutput { f: n * fnorm + ft, tor: n.cross(&ft), slip, dash, strain }
 }
 
 /// A stored tangential vector (shear force, rolling moment) rotated into the contact plane of
@@ -209,9 +180,5 @@ pub(crate) fn into_plane(v: &Vec3, n: &Vec3) -> Vec3 {
 
 /// Tangent normal stiffness at overlap `dn` [N/m], for the critical time step.
 pub(crate) fn normal_stiffness(c: &ContactConsts, dn: f64) -> f64 {
-    if c.kind == 1 {
-        1.5 * c.c_kn * dn.max(0.0).sqrt()
-    } else {
-        c.c_kn
-    }
+    if c.kind == 1 { 1.5 * c.c_kn * dn.max(0.0).sqrt() } else { c.c_kn }
 }

@@ -49,7 +49,14 @@ pub(crate) struct DeformableState {
 impl DeformableState {
     fn new(n: usize, positions: &[Vec3]) -> Self {
         let z = vec![Vec3::zeros(); n];
-        Self { forces: z.clone(), forces_counted: z.clone(), moved: z, at_invalidation: positions.to_vec(), masses: vec![0.0; n], counted: false }
+        Self {
+            forces: z.clone(),
+            forces_counted: z.clone(),
+            moved: z,
+            at_invalidation: positions.to_vec(),
+            masses: vec![0.0; n],
+            counted: false,
+        }
     }
 
     pub(crate) fn clear_forces(&mut self) {
@@ -108,8 +115,8 @@ impl World {
     ) -> DemResult<WallId> {
         let n = vertices.len();
         let bad = |detail: String| DemError::InvalidParameter { what: "deformable wall", detail };
-        let mut mesh = TriMesh::from_triangles("deformable wall", vertices.clone(), triangles)
-            .map_err(|e| bad(e.to_string()))?;
+        let mut mesh =
+            TriMesh::from_triangles("deformable wall", vertices.clone(), triangles).map_err(|e| bad(e.to_string()))?;
         mesh.smooth_angle = DEFORMABLE_SMOOTH_ANGLE;
         if mesh.vertices().len() != n {
             return Err(bad(format!(
@@ -207,7 +214,8 @@ impl World {
         for st in &self.mesh_walls {
             let Some(d) = st.deformable.as_ref() else { continue };
             let WallShape::Mesh(mesh) = &self.walls[st.wall as usize].shape else { continue };
-            let lightest = |t: usize| mesh.triangles()[t].iter().map(|&v| d.masses[v as usize]).fold(f64::INFINITY, f64::min);
+            let lightest =
+                |t: usize| mesh.triangles()[t].iter().map(|&v| d.masses[v as usize]).fold(f64::INFINITY, f64::min);
             let mut any = false;
             for (t, kn) in st.contact_triangles() {
                 any = true;

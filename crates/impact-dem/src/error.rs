@@ -28,9 +28,7 @@ pub enum DemError {
         step: u64,
     },
     /// Two spheres overlap more than the allowed fraction of the smaller radius.
-    #[error(
-        "overlap {overlap:.4e} m between spheres {i} and {j} exceeds {bound:.4e} m at step {step}"
-    )]
+    #[error("overlap {overlap:.4e} m between spheres {i} and {j} exceeds {bound:.4e} m at step {step}")]
     ExcessiveOverlap {
         /// First sphere.
         i: usize,
@@ -44,9 +42,7 @@ pub enum DemError {
         step: u64,
     },
     /// A sphere overlaps a wall more than allowed.
-    #[error(
-        "overlap {overlap:.4e} m between sphere {sphere} and wall {wall} exceeds {bound:.4e} m at step {step}"
-    )]
+    #[error("overlap {overlap:.4e} m between sphere {sphere} and wall {wall} exceeds {bound:.4e} m at step {step}")]
     ExcessiveWallOverlap {
         /// Sphere index.
         sphere: usize,
@@ -60,9 +56,7 @@ pub enum DemError {
         step: u64,
     },
     /// A sphere left the domain bounds.
-    #[error(
-        "sphere {sphere} left the domain at step {step}: position ({x:.4e}, {y:.4e}, {z:.4e}) m"
-    )]
+    #[error("sphere {sphere} left the domain at step {step}: position ({x:.4e}, {y:.4e}, {z:.4e}) m")]
     LeftDomain {
         /// Sphere index.
         sphere: usize,
@@ -76,9 +70,7 @@ pub enum DemError {
         step: u64,
     },
     /// The time step is above the stable one.
-    #[error(
-        "time step {dt:.4e} s is above the critical step {critical:.4e} s (limited by sphere {sphere})"
-    )]
+    #[error("time step {dt:.4e} s is above the critical step {critical:.4e} s (limited by sphere {sphere})")]
     TimestepTooLarge {
         /// Requested step [s].
         dt: f64,

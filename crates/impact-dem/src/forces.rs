@@ -8,8 +8,7 @@ use rayon::prelude::*;
 use crate::Vec3;
 use crate::contact::{ContactInput, ContactOutput, Roots, contact_force, contact_force_with};
 use crate::hertz_block::{
-    HertzBlock, LANES, compute_forces_only, compute_with_energy, linear_forces_only,
-    linear_with_energy,
+    HertzBlock, LANES, compute_forces_only, compute_with_energy, linear_forces_only, linear_with_energy,
 };
 use crate::integrate::block_len;
 use crate::material::ContactConsts;
@@ -126,12 +125,7 @@ fn refresh_hot(s: &SphereSet, hot: &mut Vec<Hot>) {
         let o = c * block;
         for (k, h) in hs.iter_mut().enumerate() {
             let i = o + k;
-            *h = Hot {
-                x: s.pos[i],
-                r: s.radius[i],
-                v: s.vel[i],
-                w: s.omega[i],
-            };
+            *h = Hot { x: s.pos[i], r: s.radius[i], v: s.vel[i], w: s.omega[i] };
         }
     });
 }
@@ -167,19 +161,9 @@ fn eval_wall(ctx: &ForceCtx, wc: &WallContacts, k: usize, shear: &mut Vec3) -> O
         }
     };
     let cri = r - 0.5 * hit.dn;
-    let inp = ContactInput {
-        n: hit.n,
-        dn: hit.dn,
-        vr: ctx.vel[s] - wall.velocity,
-        wr: ctx.omega[s] * cri,
-    };
+    let inp = ContactInput { n: hit.n, dn: hit.dn, vr: ctx.vel[s] - wall.velocity, wr: ctx.omega[s] * cri };
     let out = contact_force(&wc.consts[k], &inp, shear, ctx.dt);
-    Some(WallEval {
-        out,
-        cri,
-        cp: x - hit.n * cri,
-        dn: hit.dn,
-    })
+    Some(WallEval { out, cri, cp: x - hit.n * cri, dn: hit.dn })
 }
 
 /// Per-step scalars of the force stage.
@@ -216,28 +200,9 @@ pub(crate) fn compute_forces(
     let mut wshear = std::mem::take(&mut wc.shear);
     let mut wres = std::mem::take(&mut wc.res);
     {
-        let SphereSet {
-            pos,
-            vel,
-            omega,
-            radius,
-            ..
-        } = &*s;
-        let ctx = ForceCtx {
-            pos,
-            vel,
-            omega,
-            radius,
-            walls,
-            dt,
-        };
-        let job = WallJob {
-            ctx: &ctx,
-            wc,
-            want,
-            res: &mut wres,
-            shear: &mut wshear,
-        };
+        let SphereSet { pos, vel, omega, radius, .. } = &*s;
+        let ctx = ForceCtx { pos, vel, omega, radius, walls, dt };
+        let job = WallJob { ctx: &ctx, wc, want, res: &mut wres, shear: &mut wshear };
         pair_stage(pairs, (dt, want), scratch, &mut stats, job);
     }
     wc.shear = wshear;
@@ -247,12 +212,7 @@ pub(crate) fn compute_forces(
     let lo1 = *lo1;
     let (l0, l1) = loads.split_at_mut(1);
     let (l0, l1) = (&mut l0[0], &mut l1[0]);
-    let SphereSet {
-        force,
-        torque,
-        mass,
-        ..
-    } = s;
+    let SphereSet { force, torque, mass, .. } = s;
     // Any blocking gives the same sums (one sphere at a time).
     let block = block_len(force.len());
     force
@@ -262,23 +222,23 @@ pub(crate) fn compute_forces(
         .enumerate()
         .for_each(|(c, ((fs, ts), (l0s, l1s)))| {
             crate::stage_timers::block(c == 0, || {
-            let o = c * block;
-            for (k, (f, t)) in fs.iter_mut().zip(ts.iter_mut()).enumerate() {
-                let i = o + k;
-                // NOTE: the buffers are cleared as they are read (the lines are in cache
-                // then), so the next pair stage starts from +0.0 without a zeroing pass.
-                let a = std::mem::take(&mut l0s[k]);
-                // Below `lo1` partition 1 adds nothing. Leaving out its +0.0 is exact: a
-                // sum started at +0.0 is never -0.0, so x + 0.0 == x here.
-                if i < lo1 {
-                    *f = gravity * mass[i] + a[0];
-                    *t = a[1];
-                } else {
-                    let b = std::mem::take(&mut l1s[k]);
-                    *f = gravity * mass[i] + a[0] + b[0];
-                    *t = a[1] + b[1];
+                let o = c * block;
+                for (k, (f, t)) in fs.iter_mut().zip(ts.iter_mut()).enumerate() {
+                    let i = o + k;
+                    // NOTE: the buffers are cleared as they are read (the lines are in cache
+                    // then), so the next pair stage starts from +0.0 without a zeroing pass.
+                    let a = std::mem::take(&mut l0s[k]);
+                    // Below `lo1` partition 1 adds nothing. Leaving out its +0.0 is exact: a
+                    // sum started at +0.0 is never -0.0, so x + 0.0 == x here.
+                    if i < lo1 {
+                        *f = gravity * mass[i] + a[0];
+                        *t = a[1];
+                    } else {
+                        let b = std::mem::take(&mut l1s[k]);
+                        *f = gravity * mass[i] + a[0] + b[0];
+                        *t = a[1] + b[1];
+                    }
                 }
-            }
             })
         });
     crate::stage_timers::stage(2);
@@ -420,9 +380,7 @@ impl Lanes {
     /// All `cnt` touching pairs of the sub-range at `base` use one law kind.
     fn one_kind(&self, pairs: &PairStore, base: usize, cnt: usize) -> bool {
         let kind = pairs.consts(base + self.k[0] as usize).kind;
-        self.k[..cnt]
-            .iter()
-            .all(|&k| pairs.consts(base + k as usize).kind == kind)
+        self.k[..cnt].iter().all(|&k| pairs.consts(base + k as usize).kind == kind)
     }
 }
 
@@ -469,17 +427,8 @@ fn one_pair<const ENERGY: bool>(
     lanes: &Lanes,
     load: &mut [[Vec3; 2]],
 ) {
-    let RangeCtx {
-        dt,
-        want,
-        hot,
-        pairs,
-        ..
-    } = *rc;
-    let want = Want {
-        energy: ENERGY,
-        ..want
-    };
+    let RangeCtx { dt, want, hot, pairs, .. } = *rc;
+    let want = Want { energy: ENERGY, ..want };
     let k = lanes.k[t] as usize;
     let p = base + k;
     let (a, b) = (pairs.i[p] as usize, pairs.j[p] as usize);
@@ -489,17 +438,9 @@ fn one_pair<const ENERGY: bool>(
     let dn = lanes.block.dn[t];
     let cri = ha.r - 0.5 * dn;
     let crj = hb.r - 0.5 * dn;
-    let inp = ContactInput {
-        n,
-        dn,
-        vr: ha.v - hb.v,
-        wr: ha.w * cri + hb.w * crj,
-    };
+    let inp = ContactInput { n, dn, vr: ha.v - hb.v, wr: ha.w * cri + hb.w * crj };
     let ci = pairs.cidx[p] as usize;
-    let roots = Roots {
-        sq: lanes.block.sq[t],
-        qd: lanes.block.qd[t],
-    };
+    let roots = Roots { sq: lanes.block.sq[t], qd: lanes.block.qd[t] };
     let out = contact_force_with(&pairs.table[ci], &inp, &mut shear[k], dt, roots);
     account(part, &out, dn, pairs.table_limit[ci], p, want);
     let la = &mut load[a];
@@ -524,23 +465,10 @@ fn lane_block<const ENERGY: bool>(
     lanes: &mut Lanes,
     load: &mut [[Vec3; 2]],
 ) {
-    let RangeCtx {
-        dt,
-        want,
-        hot,
-        pairs,
-        uniform,
-        ..
-    } = *rc;
+    let RangeCtx { dt, want, hot, pairs, uniform, .. } = *rc;
     let m = shear.len();
     let (pi, pj) = (&pairs.i[base..base + m], &pairs.j[base..base + m]);
-    let Lanes {
-        k: ks,
-        inv,
-        cr,
-        block: hb_,
-        ..
-    } = lanes;
+    let Lanes { k: ks, inv, cr, block: hb_, .. } = lanes;
     for l in 0..cnt {
         let k = ks[l] as usize;
         let (a, b) = (pi[k] as usize, pj[k] as usize);
@@ -638,17 +566,8 @@ fn process_range_reference<const ENERGY: bool>(
     part: &mut ForceStats,
     load: &mut [[Vec3; 2]],
 ) {
-    let RangeCtx {
-        dt,
-        want,
-        hot,
-        pairs,
-        ..
-    } = *rc;
-    let want = Want {
-        energy: ENERGY,
-        ..want
-    };
+    let RangeCtx { dt, want, hot, pairs, .. } = *rc;
+    let want = Want { energy: ENERGY, ..want };
     let m = shear.len();
     let (pi, pj) = (&pairs.i[base..base + m], &pairs.j[base..base + m]);
     for (k, sh) in shear.iter_mut().enumerate() {
@@ -668,12 +587,7 @@ fn process_range_reference<const ENERGY: bool>(
         let dn = rsum - dist;
         let cri = ha.r - 0.5 * dn;
         let crj = hb.r - 0.5 * dn;
-        let inp = ContactInput {
-            n,
-            dn,
-            vr: ha.v - hb.v,
-            wr: ha.w * cri + hb.w * crj,
-        };
+        let inp = ContactInput { n, dn, vr: ha.v - hb.v, wr: ha.w * cri + hb.w * crj };
         let out = contact_force(&pairs.table[ci], &inp, sh, dt);
         account(part, &out, dn, pairs.table_limit[ci], p, want);
         let la = &mut load[a];
@@ -711,12 +625,7 @@ crate::isa::dispatch! {
 
 #[inline(always)]
 fn run_partition_body(rc: &RangeCtx, part: Partition) -> ForceStats {
-    let Partition {
-        base,
-        shear,
-        load,
-        cs,
-    } = part;
+    let Partition { base, shear, load, cs } = part;
     if rc.uniform {
         cs.lanes.fill_consts(&rc.pairs.table[0]);
     }
@@ -791,18 +700,8 @@ fn pair_stage(
     let split = partition_split(m, &pairs.chunk_touch);
     let mut shear = std::mem::take(&mut pairs.shear);
     {
-        let ForceScratch {
-            hot,
-            loads,
-            chunks,
-            lo1,
-            ..
-        } = scratch;
-        *lo1 = if split < m {
-            pairs.i[split] as usize
-        } else {
-            n
-        };
+        let ForceScratch { hot, loads, chunks, lo1, .. } = scratch;
+        *lo1 = if split < m { pairs.i[split] as usize } else { n };
         loads[0].resize(n, [Vec3::zeros(), Vec3::zeros()]);
         loads[1].resize(n, [Vec3::zeros(), Vec3::zeros()]);
         let rc = RangeCtx {
@@ -823,37 +722,23 @@ fn pair_stage(
         let wsplit = res.len() / 2;
         let (r0, r1) = res.split_at_mut(wsplit);
         let (w0, w1) = wsh.split_at_mut(wsplit);
-        let job = WallJob {
-            res: &mut [],
-            shear: &mut [],
-            ..walls
-        };
+        let job = WallJob { res: &mut [], shear: &mut [], ..walls };
         let (rc, job) = (&rc, &job);
         let (a, b) = rayon::join(
             move || {
                 crate::stage_timers::block(true, move || {
-                let p0 = Partition {
-                    base: 0,
-                    shear: s0,
-                    load: l0,
-                    cs: &mut *c0,
-                };
-                let st = run_partition(rc, p0);
-                wall_range(job, rc.hot, 0, r0, w0, &mut c0.lanes);
-                st
+                    let p0 = Partition { base: 0, shear: s0, load: l0, cs: &mut *c0 };
+                    let st = run_partition(rc, p0);
+                    wall_range(job, rc.hot, 0, r0, w0, &mut c0.lanes);
+                    st
                 })
             },
             move || {
                 crate::stage_timers::block(false, move || {
-                let p1 = Partition {
-                    base: split,
-                    shear: s1,
-                    load: l1,
-                    cs: &mut *c1,
-                };
-                let st = run_partition(rc, p1);
-                wall_range(job, rc.hot, wsplit, r1, w1, &mut c1.lanes);
-                st
+                    let p1 = Partition { base: split, shear: s1, load: l1, cs: &mut *c1 };
+                    let st = run_partition(rc, p1);
+                    wall_range(job, rc.hot, wsplit, r1, w1, &mut c1.lanes);
+                    st
                 })
             },
         );
@@ -890,14 +775,7 @@ struct WallJob<'a> {
 /// Contacts `base .. base + res.len()` of the wall list, one lane block at a time (each
 /// contact alone, so any split is exact). `lanes` is the task's pair scratch, free by then;
 /// the spheres are read from their hot records (one or two cache lines a sphere).
-fn wall_range(
-    job: &WallJob,
-    hot: &[Hot],
-    base: usize,
-    res: &mut [WallResult],
-    shear: &mut [Vec3],
-    lanes: &mut Lanes,
-) {
+fn wall_range(job: &WallJob, hot: &[Hot], base: usize, res: &mut [WallResult], shear: &mut [Vec3], lanes: &mut Lanes) {
     if crate::isa::reference_pair_kernel() {
         wall_range_reference(job, base, res, shear);
         return;
@@ -931,12 +809,7 @@ fn wall_block_body(
     lanes: &mut Lanes,
 ) {
     let (ctx, wc, want) = (job.ctx, job.wc, job.want);
-    let Lanes {
-        k: ks,
-        cr,
-        block: b,
-        ..
-    } = lanes;
+    let Lanes { k: ks, cr, block: b, .. } = lanes;
     let mut cnt = 0;
     for (k, (r, sh)) in res.iter_mut().zip(shear.iter_mut()).enumerate().take(SUB) {
         let q = base + k;
@@ -986,10 +859,7 @@ fn wall_block_body(
         return;
     }
     let kind = wc.consts[base + ks[0] as usize].kind;
-    if !ks[..cnt]
-        .iter()
-        .all(|&k| wc.consts[base + k as usize].kind == kind)
-    {
+    if !ks[..cnt].iter().all(|&k| wc.consts[base + k as usize].kind == kind) {
         for &k in &ks[..cnt] {
             let k = k as usize;
             wall_one(job, base + k, &mut res[k], &mut shear[k]);
@@ -1017,11 +887,7 @@ fn wall_block_body(
         r.f = f;
         r.t = tor * (-cr[l][0]);
         // NOTE: without energy tracking the energy terms are not computed (nor read).
-        (r.slip, r.dash, r.strain) = if want.energy {
-            (b.slip[l], b.dash[l], b.strain[l])
-        } else {
-            (0.0, 0.0, 0.0)
-        };
+        (r.slip, r.dash, r.strain) = if want.energy { (b.slip[l], b.dash[l], b.strain[l]) } else { (0.0, 0.0, 0.0) };
         r.f_mag = if want.force_sum { f.norm() } else { 0.0 };
     }
 }

@@ -35,9 +35,7 @@ impl Region {
     pub fn volume(&self) -> f64 {
         match *self {
             Region::Box { min, max } => (max - min).iter().product(),
-            Region::Cylinder { radius, height, .. } => {
-                std::f64::consts::PI * radius * radius * height
-            }
+            Region::Cylinder { radius, height, .. } => std::f64::consts::PI * radius * radius * height,
         }
     }
 }
@@ -82,39 +80,24 @@ pub fn generate_spheres(world: &mut World, spec: &GenerateSpec) -> DemResult<Vec
     }
     let (lo, hi) = match spec.region {
         Region::Box { min, max } => (min, max),
-        Region::Cylinder {
-            base,
-            radius,
-            height,
-        } => (
-            base - Vec3::new(radius, radius, 0.0),
-            base + Vec3::new(radius, radius, height),
-        ),
+        Region::Cylinder { base, radius, height } => {
+            (base - Vec3::new(radius, radius, 0.0), base + Vec3::new(radius, radius, height))
+        }
     };
     if (0..3).any(|k| hi[k] - lo[k] < 2.0 * spec.r_max) {
-        return Err(DemError::InvalidParameter {
-            what: "region",
-            detail: "smaller than the largest sphere".into(),
-        });
+        return Err(DemError::InvalidParameter { what: "region", detail: "smaller than the largest sphere".into() });
     }
     let (target_count, target_volume) = match spec.amount {
         Amount::Count(n) => (n, f64::INFINITY),
-        Amount::Porosity(p) if (0.0..1.0).contains(&p) => {
-            (usize::MAX, (1.0 - p) * spec.region.volume())
-        }
+        Amount::Porosity(p) if (0.0..1.0).contains(&p) => (usize::MAX, (1.0 - p) * spec.region.volume()),
         Amount::Porosity(p) => {
-            return Err(DemError::InvalidParameter {
-                what: "porosity",
-                detail: format!("{p} must be in [0, 1)"),
-            });
+            return Err(DemError::InvalidParameter { what: "porosity", detail: format!("{p} must be in [0, 1)") });
         }
     };
     let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
     // Dense cell grid of placed spheres (existing ones included), cell edge 2 r_max.
     let h = 2.0 * spec.r_max;
-    let dims: Vec<usize> = (0..3)
-        .map(|k| (((hi[k] - lo[k]) / h).ceil() as usize).max(1))
-        .collect();
+    let dims: Vec<usize> = (0..3).map(|k| (((hi[k] - lo[k]) / h).ceil() as usize).max(1)).collect();
     if dims.iter().product::<usize>() > 50_000_000 {
         return Err(DemError::InvalidParameter {
             what: "region",
@@ -130,23 +113,14 @@ pub fn generate_spheres(world: &mut World, spec: &GenerateSpec) -> DemResult<Vec
         c
     };
     let index = |c: [usize; 3]| (c[2] * dims[1] + c[1]) * dims[0] + c[0];
-    let existing: Vec<(Vec3, f64)> = world
-        .positions()
-        .iter()
-        .copied()
-        .zip(world.radii().iter().copied())
-        .collect();
+    let existing: Vec<(Vec3, f64)> = world.positions().iter().copied().zip(world.radii().iter().copied()).collect();
     for &(p, r) in &existing {
         if (0..3).all(|k| p[k] + r >= lo[k] - h && p[k] - r <= hi[k] + h) {
             cells[index(cell_of(&p))].push((p, r));
         }
     }
     // Existing spheres larger than r_max may reach beyond neighbouring cells: check them all.
-    let big: Vec<(Vec3, f64)> = existing
-        .iter()
-        .copied()
-        .filter(|&(_, r)| r > spec.r_max)
-        .collect();
+    let big: Vec<(Vec3, f64)> = existing.iter().copied().filter(|&(_, r)| r > spec.r_max).collect();
     let mut placed = Vec::new();
     let mut volume = 0.0;
     let mut attempts = 0usize;
@@ -156,31 +130,19 @@ pub fn generate_spheres(world: &mut World, spec: &GenerateSpec) -> DemResult<Vec
             // Both amounts are unmet here (the loop condition checks them).
             return Err(DemError::GenerationFailed {
                 placed: placed.len(),
-                requested: if target_count == usize::MAX {
-                    placed.len() + 1
-                } else {
-                    target_count
-                },
+                requested: if target_count == usize::MAX { placed.len() + 1 } else { target_count },
                 attempts,
             });
         }
         attempts += 1;
-        let r = if spec.r_max > spec.r_min {
-            rng.random_range(spec.r_min..=spec.r_max)
-        } else {
-            spec.r_min
-        };
+        let r = if spec.r_max > spec.r_min { rng.random_range(spec.r_min..=spec.r_max) } else { spec.r_min };
         let p = match spec.region {
             Region::Box { min, max } => Vec3::new(
                 rng.random_range(min.x + r..=max.x - r),
                 rng.random_range(min.y + r..=max.y - r),
                 rng.random_range(min.z + r..=max.z - r),
             ),
-            Region::Cylinder {
-                base,
-                radius,
-                height,
-            } => {
+            Region::Cylinder { base, radius, height } => {
                 if radius <= r {
                     return Err(DemError::InvalidParameter {
                         what: "region",
@@ -212,9 +174,7 @@ pub fn generate_spheres(world: &mut World, spec: &GenerateSpec) -> DemResult<Vec
             }
         }
         if ok {
-            ok = big
-                .iter()
-                .all(|&(q, rq)| (p - q).norm_squared() >= (r + rq) * (r + rq));
+            ok = big.iter().all(|&(q, rq)| (p - q).norm_squared() >= (r + rq) * (r + rq));
         }
         if !ok {
             fails += 1;

@@ -78,20 +78,12 @@ fn dot(a: (f64, f64, f64), b: (f64, f64, f64)) -> f64 {
 
 #[inline(always)]
 fn cross(a: (f64, f64, f64), b: (f64, f64, f64)) -> (f64, f64, f64) {
-    (
-        a.1 * b.2 - a.2 * b.1,
-        a.2 * b.0 - a.0 * b.2,
-        a.0 * b.1 - a.1 * b.0,
-    )
+    (a.1 * b.2 - a.2 * b.1, a.2 * b.0 - a.0 * b.2, a.0 * b.1 - a.1 * b.0)
 }
 
 #[inline(always)]
 fn pick(c: bool, a: (f64, f64, f64), b: (f64, f64, f64)) -> (f64, f64, f64) {
-    (
-        if c { a.0 } else { b.0 },
-        if c { a.1 } else { b.1 },
-        if c { a.2 } else { b.2 },
-    )
+    (if c { a.0 } else { b.0 }, if c { a.1 } else { b.1 }, if c { a.2 } else { b.2 })
 }
 
 crate::isa::dispatch! {
@@ -164,11 +156,7 @@ impl HertzBlock {
             let fnorm = kn * dn - gn * vn;
             let sn = dot(s, n);
             let s_old = (s.0 - n.0 * sn, s.1 - n.1 * sn, s.2 - n.2 * sn);
-            let sh = (
-                s_old.0 + vtr.0 * dt,
-                s_old.1 + vtr.1 * dt,
-                s_old.2 + vtr.2 * dt,
-            );
+            let sh = (s_old.0 + vtr.0 * dt, s_old.1 + vtr.1 * dt, s_old.2 + vtr.2 * dt);
             let s2 = dot(sh, sh);
             let ft_shear2 = kt * kt * s2;
             let ft_fric = self.mu[l] * fnorm.abs();
@@ -193,11 +181,7 @@ impl HertzBlock {
             let sh_slip = pick(moving, s_new, sh);
             let slip_e = if moving { slip_e } else { 0.0 };
             // Stick branch: spring plus dashpot.
-            let ft_stick = (
-                -(sh.0 * kt + vtr.0 * gt),
-                -(sh.1 * kt + vtr.1 * gt),
-                -(sh.2 * kt + vtr.2 * gt),
-            );
+            let ft_stick = (-(sh.0 * kt + vtr.0 * gt), -(sh.1 * kt + vtr.1 * gt), -(sh.2 * kt + vtr.2 * gt));
             let ft = pick(slipping, ft_slip, ft_stick);
             let shf = pick(slipping, sh_slip, sh);
             self.sx[l] = shf.0;

@@ -41,11 +41,7 @@ impl DriftOutcome {
             first_outside: a.first_outside.min(b.first_outside),
         }
     }
-    const NONE: Self = Self {
-        max_disp2: 0.0,
-        first_nonfinite: usize::MAX,
-        first_outside: usize::MAX,
-    };
+    const NONE: Self = Self { max_disp2: 0.0, first_nonfinite: usize::MAX, first_outside: usize::MAX };
 }
 
 /// Spheres per parallel block: one block per thread (at least 512 spheres), the first to
@@ -68,18 +64,8 @@ fn nonfinite_probe(a: &Vec3, b: &Vec3) -> f64 {
 /// work m g . dx into `gwork` [J] when it is non-empty. `domain` = (min, max) corners [m].
 /// `damped` = some sphere has local damping (else the damping terms are zero and not read).
 /// Also writes every sphere's hot record (position, radius, velocities) for the force stage.
-pub(crate) fn kick_drift(
-    s: &mut SphereSet,
-    step: DriftStep,
-    gwork: &mut [f64],
-    hot: &mut [Hot],
-) -> DriftOutcome {
-    let DriftStep {
-        dt,
-        gravity,
-        domain,
-        damped,
-    } = step;
+pub(crate) fn kick_drift(s: &mut SphereSet, step: DriftStep, gwork: &mut [f64], hot: &mut [Hot]) -> DriftOutcome {
+    let DriftStep { dt, gravity, domain, damped } = step;
     let out = if damped {
         kick_drift_blocks::<true>(s, dt, domain, hot)
     } else {
@@ -87,17 +73,9 @@ pub(crate) fn kick_drift(
     };
     if !gwork.is_empty() {
         let (vel, mass, body) = (&s.vel, &s.mass, &s.body);
-        gwork
-            .par_iter_mut()
-            .enumerate()
-            .with_min_len(BLOCK)
-            .for_each(|(i, g)| {
-                *g = if body[i] == NO_BODY {
-                    mass[i] * gravity.dot(&vel[i]) * dt
-                } else {
-                    0.0
-                };
-            });
+        gwork.par_iter_mut().enumerate().with_min_len(BLOCK).for_each(|(i, g)| {
+            *g = if body[i] == NO_BODY { mass[i] * gravity.dot(&vel[i]) * dt } else { 0.0 };
+        });
     }
     out
 }
@@ -142,8 +120,7 @@ fn kick_drift_blocks<const DAMPED: bool>(
         ..
     } = s;
     let (force, torque, damp_force, damp_torque) = (&*force, &*torque, &*damp_force, &*damp_torque);
-    let (inv_mass, inv_inertia, body, pos_at_rebuild) =
-        (&*inv_mass, &*inv_inertia, &*body, &*pos_at_rebuild);
+    let (inv_mass, inv_inertia, body, pos_at_rebuild) = (&*inv_mass, &*inv_inertia, &*body, &*pos_at_rebuild);
     let radius = &*radius;
     pos.par_chunks_mut(block)
         .zip(vel.par_chunks_mut(block))
@@ -152,66 +129,56 @@ fn kick_drift_blocks<const DAMPED: bool>(
         .enumerate()
         .map(|(c, (((xs, vs), ws), hs))| {
             crate::stage_timers::block(c == 0, || {
-            let o = c * block;
-            let n = xs.len();
-            let mut acc = DriftOutcome::NONE;
-            let (f, t) = (&force[o..o + n], &torque[o..o + n]);
-            let (im, ii, bd, x0) = (
-                &inv_mass[o..o + n],
-                &inv_inertia[o..o + n],
-                &body[o..o + n],
-                &pos_at_rebuild[o..o + n],
-            );
-            let (vs, ws, hs) = (&mut vs[..n], &mut ws[..n], &mut hs[..n]);
-            let mut probe = 0.0;
-            let mut mx = [0.0f64; 4];
-            for k in 0..n {
-                let x = &mut xs[k];
-                if bd[k] == NO_BODY {
-                    // NOTE: without damping the terms are +0.0, exactly what is stored then.
-                    let (df, dtq) = if DAMPED {
-                        (damp_force[o + k], damp_torque[o + k])
-                    } else {
-                        (Vec3::zeros(), Vec3::zeros())
-                    };
-                    vs[k] += (f[k] + df) * (half * im[k]);
-                    ws[k] += (t[k] + dtq) * (half * ii[k]);
-                    *x += vs[k] * dt;
-                }
-                hs[k] = Hot::new(*x, radius[o + k], vs[k], ws[k]);
-                // Body members are moved by their body; their displacement still counts.
-                let d = *x - x0[k];
-                let d2 = d.dot(&d);
-                // Four running maxima: no loop-carried max chain (max is order-free).
-                mx[k & 3] = mx[k & 3].max(d2);
-                // A non-finite velocity or position shows here as a non-finite d2.
-                probe += d2 * 0.0;
-            }
-            acc.max_disp2 = mx[0].max(mx[1]).max(mx[2].max(mx[3]));
-            if probe.is_nan() {
-                for (k, x) in xs.iter().enumerate() {
+                let o = c * block;
+                let n = xs.len();
+                let mut acc = DriftOutcome::NONE;
+                let (f, t) = (&force[o..o + n], &torque[o..o + n]);
+                let (im, ii, bd, x0) =
+                    (&inv_mass[o..o + n], &inv_inertia[o..o + n], &body[o..o + n], &pos_at_rebuild[o..o + n]);
+                let (vs, ws, hs) = (&mut vs[..n], &mut ws[..n], &mut hs[..n]);
+                let mut probe = 0.0;
+                let mut mx = [0.0f64; 4];
+                for k in 0..n {
+                    let x = &mut xs[k];
+                    if bd[k] == NO_BODY {
+                        // NOTE: without damping the terms are +0.0, exactly what is stored then.
+                        let (df, dtq) = if DAMPED {
+                            (damp_force[o + k], damp_torque[o + k])
+                        } else {
+                            (Vec3::zeros(), Vec3::zeros())
+                        };
+                        vs[k] += (f[k] + df) * (half * im[k]);
+                        ws[k] += (t[k] + dtq) * (half * ii[k]);
+                        *x += vs[k] * dt;
+                    }
+                    hs[k] = Hot::new(*x, radius[o + k], vs[k], ws[k]);
+                    // Body members are moved by their body; their displacement still counts.
                     let d = *x - x0[k];
-                    if !d.dot(&d).is_finite() {
-                        acc.first_nonfinite = o + k;
-                        break;
+                    let d2 = d.dot(&d);
+                    // Four running maxima: no loop-carried max chain (max is order-free).
+                    mx[k & 3] = mx[k & 3].max(d2);
+                    // A non-finite velocity or position shows here as a non-finite d2.
+                    probe += d2 * 0.0;
+                }
+                acc.max_disp2 = mx[0].max(mx[1]).max(mx[2].max(mx[3]));
+                if probe.is_nan() {
+                    for (k, x) in xs.iter().enumerate() {
+                        let d = *x - x0[k];
+                        if !d.dot(&d).is_finite() {
+                            acc.first_nonfinite = o + k;
+                            break;
+                        }
                     }
                 }
-            }
-            if let Some((lo, hi)) = domain {
-                for (k, x) in xs.iter().enumerate() {
-                    if x.x < lo.x
-                        || x.y < lo.y
-                        || x.z < lo.z
-                        || x.x > hi.x
-                        || x.y > hi.y
-                        || x.z > hi.z
-                    {
-                        acc.first_outside = o + k;
-                        break;
+                if let Some((lo, hi)) = domain {
+                    for (k, x) in xs.iter().enumerate() {
+                        if x.x < lo.x || x.y < lo.y || x.z < lo.z || x.x > hi.x || x.y > hi.y || x.z > hi.z {
+                            acc.first_outside = o + k;
+                            break;
+                        }
                     }
                 }
-            }
-            acc
+                acc
             })
         })
         .reduce(|| DriftOutcome::NONE, DriftOutcome::merge)
@@ -221,33 +188,14 @@ fn kick_drift_blocks<const DAMPED: bool>(
 /// `alpha` is each sphere's local damping coefficient; when `ldamp` is non-empty it receives
 /// each sphere's energy removed by local damping this step [J]. Returns the first sphere with
 /// a non-finite force or moment (usize::MAX if none).
-pub(crate) fn kick_final(
-    s: &mut SphereSet,
-    dt: f64,
-    alpha: &[f64],
-    any_damping: bool,
-    ldamp: &mut [f64],
-) -> usize {
-    let bad = if any_damping {
-        kick_final_blocks::<true>(s, dt, alpha)
-    } else {
-        kick_final_blocks::<false>(s, dt, alpha)
-    };
+pub(crate) fn kick_final(s: &mut SphereSet, dt: f64, alpha: &[f64], any_damping: bool, ldamp: &mut [f64]) -> usize {
+    let bad =
+        if any_damping { kick_final_blocks::<true>(s, dt, alpha) } else { kick_final_blocks::<false>(s, dt, alpha) };
     if !ldamp.is_empty() {
-        let SphereSet {
-            vel,
-            omega,
-            damp_force,
-            damp_torque,
-            ..
-        } = &*s;
-        ldamp
-            .par_iter_mut()
-            .enumerate()
-            .with_min_len(BLOCK)
-            .for_each(|(i, e)| {
-                *e = -(damp_force[i].dot(&vel[i]) + damp_torque[i].dot(&omega[i])) * dt;
-            });
+        let SphereSet { vel, omega, damp_force, damp_torque, .. } = &*s;
+        ldamp.par_iter_mut().enumerate().with_min_len(BLOCK).for_each(|(i, e)| {
+            *e = -(damp_force[i].dot(&vel[i]) + damp_torque[i].dot(&omega[i])) * dt;
+        });
     }
     bad
 }
@@ -255,71 +203,49 @@ pub(crate) fn kick_final(
 fn kick_final_blocks<const DAMPED: bool>(s: &mut SphereSet, dt: f64, alpha: &[f64]) -> usize {
     let half = 0.5 * dt;
     let block = block_len(s.len());
-    let SphereSet {
-        vel,
-        omega,
-        force,
-        torque,
-        damp_force,
-        damp_torque,
-        inv_mass,
-        inv_inertia,
-        body,
-        ..
-    } = s;
-    let (force, torque, inv_mass, inv_inertia, body) =
-        (&*force, &*torque, &*inv_mass, &*inv_inertia, &*body);
+    let SphereSet { vel, omega, force, torque, damp_force, damp_torque, inv_mass, inv_inertia, body, .. } = s;
+    let (force, torque, inv_mass, inv_inertia, body) = (&*force, &*torque, &*inv_mass, &*inv_inertia, &*body);
     vel.par_chunks_mut(block)
         .zip(omega.par_chunks_mut(block))
-        .zip(
-            damp_force
-                .par_chunks_mut(block)
-                .zip(damp_torque.par_chunks_mut(block)),
-        )
+        .zip(damp_force.par_chunks_mut(block).zip(damp_torque.par_chunks_mut(block)))
         .enumerate()
         .map(|(c, ((vs, ws), (dfs, dts)))| {
             crate::stage_timers::block(c == 0, || {
-            let o = c * block;
-            let n = vs.len();
-            let (f, t) = (&force[o..o + n], &torque[o..o + n]);
-            let (im, ii, bd) = (&inv_mass[o..o + n], &inv_inertia[o..o + n], &body[o..o + n]);
-            let (ws, dfs, dts) = (&mut ws[..n], &mut dfs[..n], &mut dts[..n]);
-            let mut probe = 0.0;
-            for k in 0..n {
-                probe += nonfinite_probe(&f[k], &t[k]);
-                if bd[k] != NO_BODY {
-                    continue;
-                }
-                let (v, w) = (&mut vs[k], &mut ws[k]);
-                let (df, dtq) = if DAMPED {
-                    let a = alpha[o + k];
-                    let (f, t) = (&f[k], &t[k]);
-                    dfs[k] = Vec3::new(
-                        -a * f.x.abs() * sgn(v.x),
-                        -a * f.y.abs() * sgn(v.y),
-                        -a * f.z.abs() * sgn(v.z),
-                    );
-                    dts[k] = Vec3::new(
-                        -a * t.x.abs() * sgn(w.x),
-                        -a * t.y.abs() * sgn(w.y),
-                        -a * t.z.abs() * sgn(w.z),
-                    );
-                    (dfs[k], dts[k])
-                } else {
-                    // NOTE: never written without damping, so the stored terms are +0.0.
-                    (Vec3::zeros(), Vec3::zeros())
-                };
-                *v += (f[k] + df) * (half * im[k]);
-                *w += (t[k] + dtq) * (half * ii[k]);
-            }
-            if probe.is_nan() {
+                let o = c * block;
+                let n = vs.len();
+                let (f, t) = (&force[o..o + n], &torque[o..o + n]);
+                let (im, ii, bd) = (&inv_mass[o..o + n], &inv_inertia[o..o + n], &body[o..o + n]);
+                let (ws, dfs, dts) = (&mut ws[..n], &mut dfs[..n], &mut dts[..n]);
+                let mut probe = 0.0;
                 for k in 0..n {
-                    if nonfinite_probe(&f[k], &t[k]).is_nan() {
-                        return o + k;
+                    probe += nonfinite_probe(&f[k], &t[k]);
+                    if bd[k] != NO_BODY {
+                        continue;
+                    }
+                    let (v, w) = (&mut vs[k], &mut ws[k]);
+                    let (df, dtq) = if DAMPED {
+                        let a = alpha[o + k];
+                        let (f, t) = (&f[k], &t[k]);
+                        dfs[k] =
+                            Vec3::new(-a * f.x.abs() * sgn(v.x), -a * f.y.abs() * sgn(v.y), -a * f.z.abs() * sgn(v.z));
+                        dts[k] =
+                            Vec3::new(-a * t.x.abs() * sgn(w.x), -a * t.y.abs() * sgn(w.y), -a * t.z.abs() * sgn(w.z));
+                        (dfs[k], dts[k])
+                    } else {
+                        // NOTE: never written without damping, so the stored terms are +0.0.
+                        (Vec3::zeros(), Vec3::zeros())
+                    };
+                    *v += (f[k] + df) * (half * im[k]);
+                    *w += (t[k] + dtq) * (half * ii[k]);
+                }
+                if probe.is_nan() {
+                    for k in 0..n {
+                        if nonfinite_probe(&f[k], &t[k]).is_nan() {
+                            return o + k;
+                        }
                     }
                 }
-            }
-            usize::MAX
+                usize::MAX
             })
         })
         .reduce(|| usize::MAX, usize::min)

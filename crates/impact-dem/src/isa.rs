@@ -40,17 +40,9 @@ pub fn isa() -> Isa {
         AVX2 => Isa::Avx2,
         _ => {
             let want_baseline = std::env::var("IMPACT_DEM_ISA").is_ok_and(|v| v == "baseline");
-            let pick = if !want_baseline && avx2_available() {
-                AVX2
-            } else {
-                BASELINE
-            };
+            let pick = if !want_baseline && avx2_available() { AVX2 } else { BASELINE };
             CHOICE.store(pick, Ordering::Relaxed);
-            if pick == AVX2 {
-                Isa::Avx2
-            } else {
-                Isa::Baseline
-            }
+            if pick == AVX2 { Isa::Avx2 } else { Isa::Baseline }
         }
     }
 }

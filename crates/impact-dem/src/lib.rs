@@ -39,7 +39,6 @@ pub mod generate;
 mod hertz_block;
 mod integrate;
 pub mod isa;
-pub mod stage_timers;
 pub mod material;
 mod mesh_walls;
 mod neighbor;
@@ -47,6 +46,7 @@ mod pairs;
 pub mod rigid;
 mod rolling;
 pub mod spheres;
+pub mod stage_timers;
 pub mod trimesh;
 pub mod walls;
 pub mod world;
@@ -54,11 +54,11 @@ pub mod world;
 /// 3-vector of f64 used throughout [unit given by each field].
 pub type Vec3 = nalgebra::Vector3<f64>;
 
+pub use bond::{BondParams, BreakMode, BreakRecord};
 pub use deformable::DEFORMABLE_SMOOTH_ANGLE;
 pub use energy::EnergyLedger;
 pub use error::{DemError, DemResult};
 pub use material::{Material, MaterialId, ModelKind, PairLaw, RollingLaw};
 pub use spheres::BodyId;
 pub use walls::{Wall, WallId, WallShape};
-pub use bond::{BondParams, BreakMode, BreakRecord};
 pub use world::{BodyLink, BondParamsId, NO_GRAIN, PairContactForce, Settings, SolveOutcome, World};

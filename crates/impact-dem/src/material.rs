@@ -61,40 +61,24 @@ impl Default for Material {
 impl Material {
     /// Checks every field's range.
     pub fn validate(&self) -> DemResult<()> {
-        let bad =
-            |what: &'static str, detail: String| Err(DemError::InvalidParameter { what, detail });
+        let bad = |what: &'static str, detail: String| Err(DemError::InvalidParameter { what, detail });
         if !(self.density > 0.0 && self.density.is_finite()) {
-            return bad(
-                "density",
-                format!("{} kg/m^3 must be positive", self.density),
-            );
+            return bad("density", format!("{} kg/m^3 must be positive", self.density));
         }
         if !(self.kn >= 0.0 && self.ks >= 0.0 && self.kn.is_finite() && self.ks.is_finite()) {
-            return bad(
-                "stiffness",
-                format!("kn {} ks {} N/m must be >= 0", self.kn, self.ks),
-            );
+            return bad("stiffness", format!("kn {} ks {} N/m must be >= 0", self.kn, self.ks));
         }
         if !(self.friction >= 0.0 && self.friction.is_finite()) {
             return bad("friction", format!("{} must be >= 0", self.friction));
         }
         if !(0.0..1.0).contains(&self.local_damping) {
-            return bad(
-                "local damping",
-                format!("{} must be in [0, 1)", self.local_damping),
-            );
+            return bad("local damping", format!("{} must be in [0, 1)", self.local_damping));
         }
         if !(self.young > 0.0 && self.poisson > -1.0 && self.poisson < 0.5) {
-            return bad(
-                "elastic constants",
-                format!("E {} Pa, nu {}", self.young, self.poisson),
-            );
+            return bad("elastic constants", format!("E {} Pa, nu {}", self.young, self.poisson));
         }
         if !(self.restitution > 0.0 && self.restitution <= 1.0) {
-            return bad(
-                "restitution",
-                format!("{} must be in (0, 1]", self.restitution),
-            );
+            return bad("restitution", format!("{} must be in (0, 1]", self.restitution));
         }
         if !(self.normal_damping_ratio >= 0.0 && self.shear_damping_ratio >= 0.0) {
             return bad("damping ratio", "dashpot ratios must be >= 0".into());
@@ -167,11 +151,7 @@ impl PairLaw {
     /// damping ratios the mean. Hertz: LIGGGHTS mixing of E*, G*, restitution the minimum.
     pub fn mix(kind: ModelKind, a: &Material, b: &Material) -> PairLaw {
         let series = |x: f64, y: f64| {
-            if x + y > 0.0 {
-                2.0 * x * y / (x + y)
-            } else {
-                0.0
-            }
+            if x + y > 0.0 { 2.0 * x * y / (x + y) } else { 0.0 }
         };
         let friction = a.friction.min(b.friction);
         match kind {
@@ -188,17 +168,11 @@ impl PairLaw {
                 },
             },
             ModelKind::HertzMindlin => {
-                let inv_e = (1.0 - a.poisson * a.poisson) / a.young
-                    + (1.0 - b.poisson * b.poisson) / b.young;
+                let inv_e = (1.0 - a.poisson * a.poisson) / a.young + (1.0 - b.poisson * b.poisson) / b.young;
                 let inv_g = 2.0 * (2.0 - a.poisson) * (1.0 + a.poisson) / a.young
                     + 2.0 * (2.0 - b.poisson) * (1.0 + b.poisson) / b.young;
                 let e = a.restitution.min(b.restitution);
-                PairLaw::Hertz {
-                    e_star: 1.0 / inv_e,
-                    g_star: 1.0 / inv_g,
-                    damp: hertz_damping_factor(e),
-                    friction,
-                }
+                PairLaw::Hertz { e_star: 1.0 / inv_e, g_star: 1.0 / inv_g, damp: hertz_damping_factor(e), friction }
             }
         }
     }
@@ -251,15 +225,7 @@ impl ContactConsts {
     /// Constants for a contact with effective radius `rstar` [m] and mass `mstar` [kg].
     pub fn new(law: &PairLaw, rstar: f64, mstar: f64) -> Self {
         match *law {
-            PairLaw::Linear {
-                kn,
-                ks,
-                friction,
-                beta_n,
-                beta_s,
-                no_tension_dashpot,
-                rolling,
-            } => Self {
+            PairLaw::Linear { kn, ks, friction, beta_n, beta_s, no_tension_dashpot, rolling } => Self {
                 kind: 0,
                 c_kn: kn,
                 c_kt: ks,
@@ -271,12 +237,7 @@ impl ContactConsts {
                 c_mr: rolling.friction * rstar,
                 c_gr: 0.0,
             },
-            PairLaw::Hertz {
-                e_star,
-                g_star,
-                damp,
-                friction,
-            } => {
+            PairLaw::Hertz { e_star, g_star, damp, friction } => {
                 let sr = rstar.sqrt();
                 Self {
                     kind: 1,

@@ -173,12 +173,7 @@ pub(crate) fn mesh_stage(
             let law = &ctx.laws[s.material[i].0 as usize * ctx.n_materials + material.0 as usize];
             let consts = ContactConsts::new(law, s.radius[i], s.mass[i]);
             let cri = s.radius[i] - 0.5 * c.overlap;
-            let inp = ContactInput {
-                n: c.normal,
-                dn: c.overlap,
-                vr: s.vel[i] - c.velocity,
-                wr: s.omega[i] * cri,
-            };
+            let inp = ContactInput { n: c.normal, dn: c.overlap, vr: s.vel[i] - c.velocity, wr: s.omega[i] * cri };
             let out = contact_force(&consts, &inp, &mut shear, ctx.dt);
             st.next.push(MeshHistory {
                 sphere: *sphere,
@@ -186,11 +181,7 @@ pub(crate) fn mesh_stage(
                 point: c.point,
                 shear,
                 kn: normal_stiffness(&consts, c.overlap),
-                kt: if consts.kind == 1 {
-                    consts.c_kt * c.overlap.sqrt()
-                } else {
-                    consts.c_kt
-                },
+                kt: if consts.kind == 1 { consts.c_kt * c.overlap.sqrt() } else { consts.c_kt },
             });
             s.force[i] += out.f;
             s.torque[i] += out.tor * (-cri);
@@ -215,12 +206,7 @@ pub(crate) fn mesh_stage(
             stats.max_overlap = stats.max_overlap.max(c.overlap);
             let bound = ctx.max_overlap_ratio * s.radius[i];
             if c.overlap > bound && bad.is_none() {
-                bad = Some(MeshOverlap {
-                    sphere: i,
-                    wall: w,
-                    overlap: c.overlap,
-                    bound,
-                });
+                bad = Some(MeshOverlap { sphere: i, wall: w, overlap: c.overlap, bound });
             }
         }
         wall.force += fw;

@@ -34,9 +34,7 @@ impl CellGrid {
         // Keep the number of cells bounded (a few far-away spheres must not explode memory).
         let max_cells = (4 * n).max(64) as f64;
         loop {
-            let cells: f64 = (0..3)
-                .map(|k| ((hi[k] - lo[k]) / h).floor() + 1.0)
-                .product();
+            let cells: f64 = (0..3).map(|k| ((hi[k] - lo[k]) / h).floor() + 1.0).product();
             if cells <= max_cells {
                 break;
             }

@@ -168,8 +168,7 @@ impl PairStore {
             let (a, b) = (self.i[k] as usize, self.j[k] as usize);
             let (ra, rb) = (s.radius[a], s.radius[b]);
             let d = s.pos[a] - s.pos[b];
-            self.chunk_touch[k / crate::forces::CHUNK] +=
-                (d.dot(&d) < (ra + rb) * (ra + rb)) as u32;
+            self.chunk_touch[k / crate::forces::CHUNK] += (d.dot(&d) < (ra + rb) * (ra + rb)) as u32;
             let (ma, mb) = (s.mass[a], s.mass[b]);
             let key = [
                 ra.to_bits(),
@@ -265,11 +264,7 @@ impl WallContacts {
         let old = self.sphere.len();
         let mut o = 0;
         for k in 0..self.scratch_sphere.len() {
-            let key = (
-                self.scratch_sphere[k],
-                self.scratch_wall[k],
-                self.scratch_feature[k],
-            );
+            let key = (self.scratch_sphere[k], self.scratch_wall[k], self.scratch_feature[k]);
             while o < old && (self.sphere[o], self.wall[o], self.feature[o]) < key {
                 o += 1;
             }
@@ -289,8 +284,10 @@ impl WallContacts {
         for k in 0..self.sphere.len() {
             let a = self.sphere[k] as usize;
             let law = ctx.law(s.material[a].0, walls[self.wall[k] as usize].material.0);
-            self.consts
-                .push(ContactConsts::new(law, s.radius[a], s.mass[a]).with_rolling_inertia(law, 1.4 * s.mass[a] * s.radius[a] * s.radius[a]));
+            self.consts.push(
+                ContactConsts::new(law, s.radius[a], s.mass[a])
+                    .with_rolling_inertia(law, 1.4 * s.mass[a] * s.radius[a] * s.radius[a]),
+            );
             self.limit.push(ctx.max_overlap_ratio * s.radius[a]);
         }
         self.res.clear();

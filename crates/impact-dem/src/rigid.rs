@@ -14,10 +14,10 @@
 //! body-frame angular momentum and the orientation by the same angle, so the world angular
 //! momentum is conserved to round-off and the energy error stays bounded, O((omega dt)^2).
 
+use crate::integrate::sgn;
 use nalgebra::{Matrix3, SymmetricEigen, UnitQuaternion, Vector3};
 use rayon::prelude::*;
 use thiserror::Error;
-use crate::integrate::sgn;
 
 /// A failure building a body or a clump from user data.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -48,22 +48,11 @@ pub enum RigidError {
 }
 
 fn check_positive(what: &'static str, value: f64) -> Result<(), RigidError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(RigidError::NotPositive { what, value })
-    }
+    if value.is_finite() && value > 0.0 { Ok(()) } else { Err(RigidError::NotPositive { what, value }) }
 }
 
 fn check_finite(what: &'static str, v: &Vector3<f64>) -> Result<(), RigidError> {
-    if v.iter().all(|x| x.is_finite()) {
-        Ok(())
-    } else {
-        Err(RigidError::NotFinite {
-            what,
-            value: [v.x, v.y, v.z],
-        })
-    }
+    if v.iter().all(|x| x.is_finite()) { Ok(()) } else { Err(RigidError::NotFinite { what, value: [v.x, v.y, v.z] }) }
 }
 
 /// Mass properties of a body in the frame it was described in (a template's input frame).
@@ -109,16 +98,8 @@ pub fn principal_inertia(inertia: &Matrix3<f64>) -> Result<PrincipalInertia, Rig
     let eig = SymmetricEigen::new(sym);
     // Sort ascending with a stable index tie-break so the result is deterministic.
     let mut order = [0usize, 1, 2];
-    order.sort_by(|&a, &b| {
-        eig.eigenvalues[a]
-            .total_cmp(&eig.eigenvalues[b])
-            .then(a.cmp(&b))
-    });
-    let moments = Vector3::new(
-        eig.eigenvalues[order[0]],
-        eig.eigenvalues[order[1]],
-        eig.eigenvalues[order[2]],
-    );
+    order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]).then(a.cmp(&b)));
+    let moments = Vector3::new(eig.eigenvalues[order[0]], eig.eigenvalues[order[1]], eig.eigenvalues[order[2]]);
     let tol = 1e-9 * moments.abs().max();
     if moments[0] <= 0.0 || moments[0] + moments[1] < moments[2] - tol {
         return Err(RigidError::Inertia([moments[0], moments[1], moments[2]]));
@@ -137,10 +118,7 @@ pub fn principal_inertia(inertia: &Matrix3<f64>) -> Result<PrincipalInertia, Rig
     cols[2] = cols[0].cross(&cols[1]).normalize();
     let m = Matrix3::from_columns(&cols);
     let rot = nalgebra::Rotation3::from_matrix_eps(&m, 1e-15, 64, nalgebra::Rotation3::identity());
-    Ok(PrincipalInertia {
-        moments,
-        axes: UnitQuaternion::from_rotation_matrix(&rot),
-    })
+    Ok(PrincipalInertia { moments, axes: UnitQuaternion::from_rotation_matrix(&rot) })
 }
 
 /// Which degrees of freedom move. `true` = free. Components are world axes x, y, z.
@@ -154,15 +132,9 @@ pub struct DofMask {
 
 impl DofMask {
     /// All six degrees of freedom free.
-    pub const FREE: DofMask = DofMask {
-        translation: [true; 3],
-        rotation: [true; 3],
-    };
+    pub const FREE: DofMask = DofMask { translation: [true; 3], rotation: [true; 3] };
     /// Translation along world z only (e.g. a guided drop hammer).
-    pub const VERTICAL_ONLY: DofMask = DofMask {
-        translation: [false, false, true],
-        rotation: [false; 3],
-    };
+    pub const VERTICAL_ONLY: DofMask = DofMask { translation: [false, false, true], rotation: [false; 3] };
 }
 
 impl Default for DofMask {
@@ -224,11 +196,7 @@ pub struct KineticEnergy {
 impl RigidBody {
     /// A body at rest with the given mass [kg], principal moments [kg m^2] (body frame) and
     /// centre position [m]; orientation is identity (body axes = world axes).
-    pub fn new(
-        mass: f64,
-        principal_inertia: Vector3<f64>,
-        position: Vector3<f64>,
-    ) -> Result<RigidBody, RigidError> {
+    pub fn new(mass: f64, principal_inertia: Vector3<f64>, position: Vector3<f64>) -> Result<RigidBody, RigidError> {
         check_positive("mass", mass)?;
         for k in 0..3 {
             check_positive("principal moment of inertia", principal_inertia[k])?;
@@ -280,8 +248,7 @@ impl RigidBody {
 
     /// Angular velocity in the body frame [rad/s].
     pub fn body_angular_velocity(&self) -> Vector3<f64> {
-        self.body_angular_momentum
-            .component_div(&self.principal_inertia)
+        self.body_angular_momentum.component_div(&self.principal_inertia)
     }
 
     /// Angular velocity in the world frame [rad/s]: the t - dt/2 momentum seen through the
@@ -320,13 +287,7 @@ impl RigidBody {
         if self.prescribed_velocity.is_some() {
             return Vector3::zeros();
         }
-        Vector3::from_fn(|i, _| {
-            if self.dof.translation[i] {
-                self.force[i]
-            } else {
-                0.0
-            }
-        })
+        Vector3::from_fn(|i, _| if self.dof.translation[i] { self.force[i] } else { 0.0 })
     }
 
     /// Zero the accumulated force and torque (call once per step before summing loads).
@@ -385,23 +346,12 @@ impl RigidBody {
         }
         let omega = self.angular_velocity();
         let damp = |f: f64, v: f64, free: bool| {
-            if free {
-                f - alpha * f.abs() * sgn(v)
-            } else {
-                f
-            }
+            if free { f - alpha * f.abs() * sgn(v) } else { f }
         };
         let tfree = self.prescribed_velocity.is_none();
         let rfree = self.prescribed_angular_velocity.is_none();
-        let force = Vector3::from_fn(|i, _| {
-            damp(
-                self.force[i],
-                self.velocity[i],
-                tfree && self.dof.translation[i],
-            )
-        });
-        let torque =
-            Vector3::from_fn(|i, _| damp(self.torque[i], omega[i], rfree && self.dof.rotation[i]));
+        let force = Vector3::from_fn(|i, _| damp(self.force[i], self.velocity[i], tfree && self.dof.translation[i]));
+        let torque = Vector3::from_fn(|i, _| damp(self.torque[i], omega[i], rfree && self.dof.rotation[i]));
         (force, torque)
     }
 
@@ -440,11 +390,7 @@ impl RigidBody {
             // world angular velocity onto the free axes and turn by the exponential map;
             // first order, documented as such.
             let l_world = self.angular_momentum() + torque * dt;
-            let mut w = self
-                .world_inertia()
-                .try_inverse()
-                .unwrap_or_else(Matrix3::zeros)
-                * l_world;
+            let mut w = self.world_inertia().try_inverse().unwrap_or_else(Matrix3::zeros) * l_world;
             for i in 0..3 {
                 if !free[i] {
                     w[i] = 0.0;
@@ -545,15 +491,9 @@ pub fn union_of_spheres_properties(
     check_members(centres, radii)?;
     check_positive("density", density)?;
     if !(2..=20_000).contains(&grid.cells) {
-        return Err(RigidError::Members(format!(
-            "union grid needs 2 to 20000 cells, got {}",
-            grid.cells
-        )));
+        return Err(RigidError::Members(format!("union grid needs 2 to 20000 cells, got {}", grid.cells)));
     }
-    let (mut lo, mut hi) = (
-        Vector3::repeat(f64::INFINITY),
-        Vector3::repeat(f64::NEG_INFINITY),
-    );
+    let (mut lo, mut hi) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
     for (c, &r) in centres.iter().zip(radii) {
         lo = lo.inf(&(c - Vector3::repeat(r)));
         hi = hi.sup(&(c + Vector3::repeat(r)));
@@ -564,13 +504,7 @@ pub fn union_of_spheres_properties(
     let ny = ((ext.y / h).ceil() as usize).max(1);
     // Moments: [1, x, y, z, xx, yy, zz, xy, xz, yz], relative to `lo` for conditioning.
     // Rows in parallel, summed in row order: the same bits for any pool size.
-    let column = UnionColumns {
-        centres,
-        radii,
-        lo,
-        h,
-        nx,
-    };
+    let column = UnionColumns { centres, radii, lo, h, nx };
     let rows: Vec<[f64; 10]> = (0..ny).into_par_iter().map(|iy| column.row(iy)).collect();
     let mut m = [0.0f64; 10];
     for row in &rows {
@@ -582,11 +516,8 @@ pub fn union_of_spheres_properties(
     let vol = m[0] * area;
     let cen = Vector3::new(m[1], m[2], m[3]) * area / vol;
     // Second moments about the centroid (per unit density).
-    let (xx, yy, zz) = (
-        m[4] * area - vol * cen.x * cen.x,
-        m[5] * area - vol * cen.y * cen.y,
-        m[6] * area - vol * cen.z * cen.z,
-    );
+    let (xx, yy, zz) =
+        (m[4] * area - vol * cen.x * cen.x, m[5] * area - vol * cen.y * cen.y, m[6] * area - vol * cen.z * cen.z);
     let xy = m[7] * area - vol * cen.x * cen.y;
     let xz = m[8] * area - vol * cen.x * cen.z;
     let yz = m[9] * area - vol * cen.y * cen.z;
@@ -601,12 +532,7 @@ pub fn union_of_spheres_properties(
         -yz,
         xx + yy,
     ) * density;
-    Ok(MassProperties {
-        mass: vol * density,
-        volume: vol,
-        centroid: cen + lo,
-        inertia,
-    })
+    Ok(MassProperties { mass: vol * density, volume: vol, centroid: cen + lo, inertia })
 }
 
 /// One row of columns of the union-of-spheres quadrature.
@@ -677,11 +603,7 @@ fn check_members(centres: &[Vector3<f64>], radii: &[f64]) -> Result<(), RigidErr
         return Err(RigidError::Members("no member spheres".into()));
     }
     if centres.len() != radii.len() {
-        return Err(RigidError::Members(format!(
-            "{} centres but {} radii",
-            centres.len(),
-            radii.len()
-        )));
+        return Err(RigidError::Members(format!("{} centres but {} radii", centres.len(), radii.len())));
     }
     for (c, &r) in centres.iter().zip(radii) {
         check_finite("member centre", c)?;
@@ -730,22 +652,13 @@ impl ClumpTemplate {
         let principal = props.principal()?;
         let inv = principal.axes.inverse();
         let offsets = centres.iter().map(|c| inv * (c - props.centroid)).collect();
-        Ok(ClumpTemplate {
-            properties: props,
-            principal,
-            offsets,
-            radii: radii.to_vec(),
-        })
+        Ok(ClumpTemplate { properties: props, principal, offsets, radii: radii.to_vec() })
     }
 
     /// A body for this template, at rest: the centroid goes to world `position` [m] and the
     /// template's input-frame axes are turned by `rotation` (input-frame point `p` ends at
     /// `position + rotation * (p - centroid)`).
-    pub fn body(
-        &self,
-        position: Vector3<f64>,
-        rotation: UnitQuaternion<f64>,
-    ) -> Result<RigidBody, RigidError> {
+    pub fn body(&self, position: Vector3<f64>, rotation: UnitQuaternion<f64>) -> Result<RigidBody, RigidError> {
         let mut b = RigidBody::new(self.properties.mass, self.principal.moments, position)?;
         b.orientation = rotation * self.principal.axes;
         Ok(b)
@@ -791,12 +704,7 @@ impl Clump {
     /// Recompute member world positions and velocities from the body state (no allocation).
     pub fn update_members(&mut self) {
         let omega = self.body.angular_velocity();
-        for ((p, v), o) in self
-            .positions
-            .iter_mut()
-            .zip(&mut self.velocities)
-            .zip(&self.offsets)
-        {
+        for ((p, v), o) in self.positions.iter_mut().zip(&mut self.velocities).zip(&self.offsets) {
             let r = self.body.orientation * o;
             *p = self.body.position + r;
             *v = self.body.velocity + omega.cross(&r);

@@ -25,7 +25,14 @@ use crate::walls::Wall;
 /// normal from j to i, `w_rel` the relative spin w_i - w_j [rad/s], `fn_spring` the normal
 /// spring force [N], `dt` the step [s] (0: the stored moment, no increment).
 #[inline]
-pub(crate) fn rolling_moment(c: &ContactConsts, n: Vec3, w_rel: Vec3, fn_spring: f64, m: &mut Vec3, dt: f64) -> RollingOut {
+pub(crate) fn rolling_moment(
+    c: &ContactConsts,
+    n: Vec3,
+    w_rel: Vec3,
+    fn_spring: f64,
+    m: &mut Vec3,
+    dt: f64,
+) -> RollingOut {
     // The stored moment turned with the contact plane (as the shear force); only the bending
     // part of the relative spin loads it (PFC: no twisting).
     let mut mt = crate::contact::into_plane(m, &n);

@@ -56,14 +56,7 @@ impl SphereSet {
         self.pos.is_empty()
     }
 
-    pub(crate) fn push(
-        &mut self,
-        pos: Vec3,
-        vel: Vec3,
-        radius: f64,
-        density: f64,
-        material: MaterialId,
-    ) -> usize {
+    pub(crate) fn push(&mut self, pos: Vec3, vel: Vec3, radius: f64, density: f64, material: MaterialId) -> usize {
         let mass = density * 4.0 / 3.0 * std::f64::consts::PI * radius * radius * radius;
         self.pos.push(pos);
         self.vel.push(vel);

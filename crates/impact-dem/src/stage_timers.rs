@@ -79,10 +79,7 @@ mod on {
             total += sec(&SUM[k]);
             s += &format!("{} {:.3} of {:.3} s, ", NAMES[k], sec(&CRIT[k]), sec(&SUM[k]));
         }
-        s += &format!(
-            "outside {:.3} s; critical path {path:.3} s (two threads), CPU {total:.3} s",
-            sec(&SERIAL)
-        );
+        s += &format!("outside {:.3} s; critical path {path:.3} s (two threads), CPU {total:.3} s", sec(&SERIAL));
         Some(s)
     }
 }

@@ -92,18 +92,9 @@ impl Wall {
         match &self.shape {
             WallShape::Plane { point, normal } => {
                 let d = (x - point).dot(normal);
-                Some(WallHit {
-                    n: *normal,
-                    dn: r - d,
-                })
+                Some(WallHit { n: *normal, dn: r - d })
             }
-            WallShape::Cylinder {
-                base,
-                axis,
-                radius,
-                inside,
-                length,
-            } => {
+            WallShape::Cylinder { base, axis, radius, inside, length } => {
                 let rel = x - base;
                 let t = rel.dot(axis);
                 if let Some(l) = length {
@@ -118,23 +109,14 @@ impl Wall {
                     return if *inside {
                         None
                     } else {
-                        Some(WallHit {
-                            n: axis.cross(&Vec3::x()).normalize(),
-                            dn: r + radius,
-                        })
+                        Some(WallHit { n: axis.cross(&Vec3::x()).normalize(), dn: r + radius })
                     };
                 }
                 let u = radial / rho;
                 if *inside {
-                    Some(WallHit {
-                        n: -u,
-                        dn: r - (radius - rho),
-                    })
+                    Some(WallHit { n: -u, dn: r - (radius - rho) })
                 } else {
-                    Some(WallHit {
-                        n: u,
-                        dn: r - (rho - radius),
-                    })
+                    Some(WallHit { n: u, dn: r - (rho - radius) })
                 }
             }
             // Mesh contacts are handled by `mesh_walls` (several per sphere, own history).

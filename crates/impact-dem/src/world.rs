@@ -22,9 +22,9 @@ use crate::walls::{Wall, WallId, WallShape};
 mod bonds;
 mod query;
 mod timestep;
+pub(crate) use bonds::BondPartners;
 pub use bonds::{BondParamsId, NO_GRAIN};
 pub use query::PairContactForce;
-pub(crate) use bonds::BondPartners;
 
 /// Tunable settings of a `World`.
 #[derive(Debug, Clone, PartialEq)]
@@ -136,10 +136,7 @@ pub struct World {
 impl World {
     /// An empty world with no gravity and no time step.
     pub fn new() -> Self {
-        Self {
-            dirty: true,
-            ..Default::default()
-        }
+        Self { dirty: true, ..Default::default() }
     }
 
     // ----- construction -------------------------------------------------------------------
@@ -148,10 +145,7 @@ impl World {
     pub fn add_material(&mut self, m: Material) -> DemResult<MaterialId> {
         m.validate()?;
         if self.materials.len() >= u16::MAX as usize {
-            return Err(DemError::InvalidParameter {
-                what: "material",
-                detail: "too many materials".into(),
-            });
+            return Err(DemError::InvalidParameter { what: "material", detail: "too many materials".into() });
         }
         self.materials.push(m);
         self.invalidate();
@@ -167,10 +161,7 @@ impl World {
         if (id.0 as usize) < self.materials.len() {
             Ok(())
         } else {
-            Err(DemError::UnknownId {
-                what: "material",
-                index: id.0 as usize,
-            })
+            Err(DemError::UnknownId { what: "material", index: id.0 as usize })
         }
     }
 
@@ -179,12 +170,7 @@ impl World {
     }
 
     /// Chooses the contact model of the material pair (a, b) (symmetric).
-    pub fn set_contact_model(
-        &mut self,
-        a: MaterialId,
-        b: MaterialId,
-        kind: ModelKind,
-    ) -> DemResult<()> {
+    pub fn set_contact_model(&mut self, a: MaterialId, b: MaterialId, kind: ModelKind) -> DemResult<()> {
         self.check_material(a)?;
         self.check_material(b)?;
         self.models.insert(Self::key(a, b), kind);
@@ -223,11 +209,7 @@ impl World {
             return Ok(*l);
         }
         let kind = self.models.get(&k).copied().unwrap_or(ModelKind::Linear);
-        Ok(PairLaw::mix(
-            kind,
-            &self.materials[k.0 as usize],
-            &self.materials[k.1 as usize],
-        ))
+        Ok(PairLaw::mix(kind, &self.materials[k.0 as usize], &self.materials[k.1 as usize]))
     }
 
     /// Adds a sphere at rest; returns its index.
@@ -240,22 +222,13 @@ impl World {
             });
         }
         let density = self.materials[material.0 as usize].density;
-        let i = self
-            .spheres
-            .push(pos, Vec3::zeros(), radius, density, material);
+        let i = self.spheres.push(pos, Vec3::zeros(), radius, density, material);
         self.invalidate();
         Ok(i)
     }
 
     fn check_sphere(&self, i: usize) -> DemResult<()> {
-        if i < self.spheres.len() {
-            Ok(())
-        } else {
-            Err(DemError::UnknownId {
-                what: "sphere",
-                index: i,
-            })
-        }
+        if i < self.spheres.len() { Ok(()) } else { Err(DemError::UnknownId { what: "sphere", index: i }) }
     }
 
     /// Sets a sphere's velocity [m/s].
@@ -289,23 +262,11 @@ impl World {
             WallShape::Plane { point, normal } => {
                 let l = normal.norm();
                 if !(l > 0.0 && l.is_finite()) {
-                    return Err(DemError::InvalidParameter {
-                        what: "plane normal",
-                        detail: "zero length".into(),
-                    });
+                    return Err(DemError::InvalidParameter { what: "plane normal", detail: "zero length".into() });
                 }
-                WallShape::Plane {
-                    point,
-                    normal: normal / l,
-                }
+                WallShape::Plane { point, normal: normal / l }
             }
-            WallShape::Cylinder {
-                base,
-                axis,
-                radius,
-                inside,
-                length,
-            } => {
+            WallShape::Cylinder { base, axis, radius, inside, length } => {
                 let l = axis.norm();
                 if !(l > 0.0 && radius > 0.0) || length.is_some_and(|x| x <= 0.0) {
                     return Err(DemError::InvalidParameter {
@@ -313,26 +274,16 @@ impl World {
                         detail: format!("axis length {l}, radius {radius} m, length {length:?}"),
                     });
                 }
-                WallShape::Cylinder {
-                    base,
-                    axis: axis / l,
-                    radius,
-                    inside,
-                    length,
-                }
+                WallShape::Cylinder { base, axis: axis / l, radius, inside, length }
             }
             m @ WallShape::Mesh(_) => m,
         };
         if self.walls.len() >= u16::MAX as usize {
-            return Err(DemError::InvalidParameter {
-                what: "wall",
-                detail: "too many walls".into(),
-            });
+            return Err(DemError::InvalidParameter { what: "wall", detail: "too many walls".into() });
         }
         if matches!(shape, WallShape::Mesh(_)) {
             let skin = self.skin();
-            self.mesh_walls
-                .push(MeshWallState::new(self.walls.len() as u16, skin));
+            self.mesh_walls.push(MeshWallState::new(self.walls.len() as u16, skin));
         }
         self.walls.push(Wall {
             shape,
@@ -350,26 +301,13 @@ impl World {
     /// body instead).
     pub fn set_wall_velocity(&mut self, w: WallId, v: Vec3) -> DemResult<()> {
         self.refuse_deformable(w, "wall velocity")?;
-        if self
-            .mesh_walls
-            .iter()
-            .any(|m| m.wall == w.0 && m.body != NO_BODY)
-        {
+        if self.mesh_walls.iter().any(|m| m.wall == w.0 && m.body != NO_BODY) {
             return Err(DemError::InvalidParameter {
                 what: "wall velocity",
-                detail: format!(
-                    "wall {} rides on a rigid body; set the body's velocity",
-                    w.0
-                ),
+                detail: format!("wall {} rides on a rigid body; set the body's velocity", w.0),
             });
         }
-        let wall = self
-            .walls
-            .get_mut(w.0 as usize)
-            .ok_or(DemError::UnknownId {
-                what: "wall",
-                index: w.0 as usize,
-            })?;
+        let wall = self.walls.get_mut(w.0 as usize).ok_or(DemError::UnknownId { what: "wall", index: w.0 as usize })?;
         wall.velocity = v;
         Ok(())
     }
@@ -394,12 +332,7 @@ impl World {
         for &i in &m {
             self.spheres.body[i as usize] = id;
         }
-        self.bodies.push(BodyLink {
-            centre,
-            members: m,
-            force: Vec3::zeros(),
-            torque: Vec3::zeros(),
-        });
+        self.bodies.push(BodyLink { centre, members: m, force: Vec3::zeros(), torque: Vec3::zeros() });
         self.rigid.push(None);
         self.invalidate();
         Ok(BodyId(id))
@@ -417,13 +350,9 @@ impl World {
         material: MaterialId,
     ) -> DemResult<BodyId> {
         self.check_material(material)?;
-        let mut body =
-            template
-                .body(position, orientation)
-                .map_err(|e| DemError::InvalidParameter {
-                    what: "clump",
-                    detail: e.to_string(),
-                })?;
+        let mut body = template
+            .body(position, orientation)
+            .map_err(|e| DemError::InvalidParameter { what: "clump", detail: e.to_string() })?;
         body.local_damping = self.materials[material.0 as usize].local_damping;
         let spheres: Vec<(Vec3, f64)> = template
             .offsets
@@ -459,10 +388,7 @@ impl World {
         }
         let id = self.add_body(body.position, &members)?;
         let inv = body.orientation.inverse();
-        let offsets: Vec<Vec3> = spheres
-            .iter()
-            .map(|(c, _)| inv * (c - body.position))
-            .collect();
+        let offsets: Vec<Vec3> = spheres.iter().map(|(c, _)| inv * (c - body.position)).collect();
         let masses: Vec<f64> = members.iter().map(|&m| self.spheres.mass[m]).collect();
         if self.energy_started {
             // A body added mid-run brings its kinetic energy in as energy supplied.
@@ -481,16 +407,10 @@ impl World {
             .rigid
             .get_mut(body.0 as usize)
             .and_then(|s| s.as_mut())
-            .ok_or(DemError::UnknownId {
-                what: "rigid body",
-                index: body.0 as usize,
-            })?;
+            .ok_or(DemError::UnknownId { what: "rigid body", index: body.0 as usize })?;
         let w = wall.0 as usize;
         let Some(WallShape::Mesh(mesh)) = self.walls.get(w).map(|w| &w.shape) else {
-            return Err(DemError::InvalidParameter {
-                what: "wall",
-                detail: format!("wall {w} is not a mesh wall"),
-            });
+            return Err(DemError::InvalidParameter { what: "wall", detail: format!("wall {w} is not a mesh wall") });
         };
         let body_to_mesh = slot.pose().inverse() * mesh.pose;
         slot.meshes.push((wall.0, body_to_mesh));
@@ -505,20 +425,14 @@ impl World {
 
     /// The rigid body `id` (None for unknown ids and plain `add_body` links).
     pub fn rigid_body(&self, id: BodyId) -> Option<&RigidBody> {
-        self.rigid
-            .get(id.0 as usize)
-            .and_then(|s| s.as_ref())
-            .map(|s| &s.body)
+        self.rigid.get(id.0 as usize).and_then(|s| s.as_ref()).map(|s| &s.body)
     }
 
     /// Sets the velocity [m/s] of rigid body `id` (fixed DOFs stay at zero); the change of
     /// kinetic energy enters the ledger as energy supplied.
     pub fn set_body_velocity(&mut self, id: BodyId, v: Vec3) -> DemResult<()> {
         let started = self.energy_started;
-        let body = self.rigid_body_mut(id).ok_or(DemError::UnknownId {
-            what: "rigid body",
-            index: id.0 as usize,
-        })?;
+        let body = self.rigid_body_mut(id).ok_or(DemError::UnknownId { what: "rigid body", index: id.0 as usize })?;
         let before = body.kinetic_energy().translational;
         body.velocity = v;
         for k in 0..3 {
@@ -538,10 +452,7 @@ impl World {
     /// Kinetic energy changed here is not in the ledger (see `set_body_velocity`).
     pub fn rigid_body_mut(&mut self, id: BodyId) -> Option<&mut RigidBody> {
         self.forces_valid = false;
-        self.rigid
-            .get_mut(id.0 as usize)
-            .and_then(|s| s.as_mut())
-            .map(|s| &mut s.body)
+        self.rigid.get_mut(id.0 as usize).and_then(|s| s.as_mut()).map(|s| &mut s.body)
     }
 
     /// Books the contact strain and bond energy that an edit made between steps (a body moved
@@ -579,11 +490,7 @@ impl World {
 
     /// Number of rigid bodies with member spheres (clumps and sphere-surfaced bodies).
     pub fn clump_count(&self) -> usize {
-        self.rigid
-            .iter()
-            .zip(&self.bodies)
-            .filter(|(s, b)| s.is_some() && !b.members.is_empty())
-            .count()
+        self.rigid.iter().zip(&self.bodies).filter(|(s, b)| s.is_some() && !b.members.is_empty()).count()
     }
 
     /// The body `id` with its load from the last force evaluation.
@@ -593,13 +500,7 @@ impl World {
 
     /// Moves a body's reference point [m] (members are placed with `set_position`).
     pub fn set_body_centre(&mut self, id: BodyId, centre: Vec3) -> DemResult<()> {
-        let b = self
-            .bodies
-            .get_mut(id.0 as usize)
-            .ok_or(DemError::UnknownId {
-                what: "body",
-                index: id.0 as usize,
-            })?;
+        let b = self.bodies.get_mut(id.0 as usize).ok_or(DemError::UnknownId { what: "body", index: id.0 as usize })?;
         b.centre = centre;
         Ok(())
     }
@@ -625,19 +526,12 @@ impl World {
     /// Sets a fixed time step [s], checked against the critical estimate.
     pub fn set_timestep(&mut self, dt: f64) -> DemResult<()> {
         if !(dt > 0.0 && dt.is_finite()) {
-            return Err(DemError::InvalidParameter {
-                what: "time step",
-                detail: format!("{dt} s must be positive"),
-            });
+            return Err(DemError::InvalidParameter { what: "time step", detail: format!("{dt} s must be positive") });
         }
         self.prepare()?;
         let (crit, sphere) = self.critical_timestep();
         if self.settings.check_timestep && dt > crit {
-            return Err(DemError::TimestepTooLarge {
-                dt,
-                critical: crit,
-                sphere,
-            });
+            return Err(DemError::TimestepTooLarge { dt, critical: crit, sphere });
         }
         self.dt = dt;
         self.auto_safety = None;
@@ -684,20 +578,13 @@ impl World {
             }
         }
         self.laws = laws;
-        self.alpha = self
-            .spheres
-            .material
-            .iter()
-            .map(|m| self.materials[m.0 as usize].local_damping)
-            .collect();
+        self.alpha = self.spheres.material.iter().map(|m| self.materials[m.0 as usize].local_damping).collect();
         self.any_damping = self.alpha.iter().any(|&a| a > 0.0);
         Ok(())
     }
 
     fn skin(&self) -> f64 {
-        self.settings
-            .skin
-            .unwrap_or_else(|| 0.2 * self.spheres.radius.iter().cloned().fold(0.0, f64::max))
+        self.settings.skin.unwrap_or_else(|| 0.2 * self.spheres.radius.iter().cloned().fold(0.0, f64::max))
     }
 
     fn rebuild(&mut self) {
@@ -789,9 +676,8 @@ impl World {
         if let Some(k) = self.stats.bad_wall {
             let sphere = self.wall_contacts.sphere[k] as usize;
             let wall = self.wall_contacts.wall[k] as usize;
-            let overlap = self.walls[wall]
-                .hit(&self.spheres.pos[sphere], self.spheres.radius[sphere])
-                .map_or(0.0, |h| h.dn);
+            let overlap =
+                self.walls[wall].hit(&self.spheres.pos[sphere], self.spheres.radius[sphere]).map_or(0.0, |h| h.dn);
             return Err(DemError::ExcessiveWallOverlap {
                 sphere,
                 wall,
@@ -835,13 +721,7 @@ impl World {
             },
             max_overlap_ratio: self.settings.max_overlap_ratio,
         };
-        let bad = mesh_stage(
-            &mut self.mesh_walls,
-            &mut self.spheres,
-            &mut self.walls,
-            &ctx,
-            &mut self.stats,
-        );
+        let bad = mesh_stage(&mut self.mesh_walls, &mut self.spheres, &mut self.walls, &ctx, &mut self.stats);
         if let Some(b) = bad {
             return Err(DemError::ExcessiveWallOverlap {
                 sphere: b.sphere,
@@ -916,10 +796,7 @@ impl World {
     /// (the first half kick needs them) and starts the energy ledger.
     fn begin_step(&mut self) -> DemResult<()> {
         if self.dt <= 0.0 {
-            return Err(DemError::InvalidParameter {
-                what: "time step",
-                detail: "not set (call set_timestep)".into(),
-            });
+            return Err(DemError::InvalidParameter { what: "time step", detail: "not set (call set_timestep)".into() });
         }
         self.prepare()?;
         self.scratch_parts.invalidate_hot();
@@ -941,12 +818,7 @@ impl World {
     /// First half kick and drift of the free spheres (gravity work tallied when tracking).
     fn kick_and_drift(&mut self, dt: f64) -> DriftOutcome {
         let gw: &mut [f64] = if self.settings.track_energy { &mut self.scratch_g } else { &mut [] };
-        let step = DriftStep {
-            dt,
-            gravity: self.gravity,
-            domain: self.settings.domain,
-            damped: self.any_damping,
-        };
+        let step = DriftStep { dt, gravity: self.gravity, domain: self.settings.domain, damped: self.any_damping };
         let hot = self.scratch_parts.hot_for_drift(self.spheres.len());
         kick_drift(&mut self.spheres, step, gw, hot)
     }
@@ -1070,11 +942,7 @@ impl World {
         let supplied = e.initial.abs() + e.work_gravity.abs() + e.work_walls.abs() + e.work_deformable_walls.abs();
         let bound = self.settings.runaway_factor * supplied;
         if mech > bound && mech > 1e-300 {
-            return Err(DemError::RunawayEnergy {
-                energy: mech,
-                bound,
-                step: self.step_count,
-            });
+            return Err(DemError::RunawayEnergy { energy: mech, bound, step: self.step_count });
         }
         Ok(())
     }
@@ -1102,18 +970,10 @@ impl World {
             steps += chunk;
             ratio = self.unbalanced_ratio();
             if ratio < target {
-                return Ok(SolveOutcome {
-                    steps,
-                    ratio,
-                    converged: true,
-                });
+                return Ok(SolveOutcome { steps, ratio, converged: true });
             }
         }
-        Ok(SolveOutcome {
-            steps,
-            ratio,
-            converged: false,
-        })
+        Ok(SolveOutcome { steps, ratio, converged: false })
     }
 
     // ----- queries ------------------------------------------------------------------------
@@ -1228,11 +1088,7 @@ impl World {
     /// Mean contacts per sphere, (2 * sphere-sphere + sphere-wall) / spheres [-].
     pub fn coordination_number(&self) -> f64 {
         let n = self.spheres.len();
-        if n == 0 {
-            0.0
-        } else {
-            (2 * self.stats.pair_contacts + self.stats.wall_contacts) as f64 / n as f64
-        }
+        if n == 0 { 0.0 } else { (2 * self.stats.pair_contacts + self.stats.wall_contacts) as f64 / n as f64 }
     }
 
     /// PFC mean unbalanced-force ratio: mean |unbalanced force| over free spheres and rigid

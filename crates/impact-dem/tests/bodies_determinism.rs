@@ -23,11 +23,7 @@ fn scene(rolling_friction: f64) -> World {
     let mut v = Vec::new();
     for j in 0..=n {
         for i in 0..=n {
-            v.push(Vec3::new(
-                0.3 * i as f64 / n as f64,
-                0.3 * j as f64 / n as f64,
-                0.0,
-            ));
+            v.push(Vec3::new(0.3 * i as f64 / n as f64, 0.3 * j as f64 / n as f64, 0.0));
         }
     }
     let idx = |i: usize, j: usize| (j * (n + 1) + i) as u32;
@@ -41,29 +37,17 @@ fn scene(rolling_friction: f64) -> World {
     let floor = TriMesh::from_triangles("floor", v, t).unwrap();
     w.add_wall(WallShape::Mesh(Box::new(floor)), m).unwrap();
     let c = [Vec3::new(-0.004, 0.0, 0.0), Vec3::new(0.004, 0.0, 0.0)];
-    let tpl =
-        ClumpTemplate::from_sphere_union(&c, &[0.006, 0.005], 2500.0, UnionGrid { cells: 100 })
-            .unwrap();
+    let tpl = ClumpTemplate::from_sphere_union(&c, &[0.006, 0.005], 2500.0, UnionGrid { cells: 100 }).unwrap();
     // 2 x 1500 member spheres + 1500 free spheres: more than one parallel chunk everywhere.
     let mut k = 0u32;
     for iz in 0..10 {
         for iy in 0..15 {
             for ix in 0..20 {
-                let p = Vec3::new(
-                    0.01 + 0.014 * ix as f64,
-                    0.01 + 0.019 * iy as f64,
-                    0.0102 + 0.02 * iz as f64,
-                );
+                let p = Vec3::new(0.01 + 0.014 * ix as f64, 0.01 + 0.019 * iy as f64, 0.0102 + 0.02 * iz as f64);
                 k = k.wrapping_mul(1_103_515_245).wrapping_add(12_345);
                 let a = (k >> 8) as f64 / (1u32 << 24) as f64 * std::f64::consts::TAU;
                 if (ix + iy + iz) % 2 == 0 {
-                    w.add_clump(
-                        &tpl,
-                        p,
-                        UnitQuaternion::from_euler_angles(a, 0.3 * a, 0.0),
-                        m,
-                    )
-                    .unwrap();
+                    w.add_clump(&tpl, p, UnitQuaternion::from_euler_angles(a, 0.3 * a, 0.0), m).unwrap();
                 } else {
                     w.add_sphere(p, 0.0045, m).unwrap();
                 }
@@ -77,32 +61,17 @@ fn scene(rolling_friction: f64) -> World {
 
 fn bits(w: &World) -> Vec<u64> {
     let mut out = Vec::new();
-    for v in w
-        .positions()
-        .iter()
-        .chain(w.velocities())
-        .chain(w.angular_velocities())
-    {
+    for v in w.positions().iter().chain(w.velocities()).chain(w.angular_velocities()) {
         out.extend(v.iter().map(|x| x.to_bits()));
     }
     for i in 0..w.body_count() {
         let b = w.rigid_body(impact_dem::BodyId(i as u32)).unwrap();
-        out.extend(
-            b.position
-                .iter()
-                .chain(b.velocity.iter())
-                .map(|x| x.to_bits()),
-        );
+        out.extend(b.position.iter().chain(b.velocity.iter()).map(|x| x.to_bits()));
         out.extend(b.orientation.coords.iter().map(|x| x.to_bits()));
         out.extend(b.angular_momentum().iter().map(|x| x.to_bits()));
     }
     for wall in w.walls() {
-        out.extend(
-            wall.force
-                .iter()
-                .chain(wall.torque.iter())
-                .map(|x| x.to_bits()),
-        );
+        out.extend(wall.force.iter().chain(wall.torque.iter()).map(|x| x.to_bits()));
     }
     let e = w.energy();
     out.extend([e.kinetic(), e.strain, e.slip, e.local_damping].map(f64::to_bits));
@@ -115,10 +84,7 @@ fn bits(w: &World) -> Vec<u64> {
 #[test]
 fn clumps_and_mesh_wall_same_bits_for_1_2_4_threads() {
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {
             let mut w = scene(0.0);
             w.cycle(1500).unwrap();

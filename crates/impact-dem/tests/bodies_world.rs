@@ -21,11 +21,7 @@ fn two_sphere_template(density: f64) -> ClumpTemplate {
 /// 0.1%; free fall before contact follows v = -g t; the energy ledger closes within 1%.
 #[test]
 fn clump_pair_dropped_on_plane_rests_with_body_weight() {
-    let mat = Material {
-        local_damping: 0.7,
-        normal_damping_ratio: 0.3,
-        ..linear_material(2500.0, 1e5, 1e5, 0.5)
-    };
+    let mat = Material { local_damping: 0.7, normal_damping_ratio: 0.3, ..linear_material(2500.0, 1e5, 1e5, 0.5) };
     let (mut w, m) = world_one_material(mat, ModelKind::Linear);
     add_floor(&mut w, m);
     let t = two_sphere_template(2500.0);
@@ -35,15 +31,8 @@ fn clump_pair_dropped_on_plane_rests_with_body_weight() {
     w.set_timestep(1e-5).unwrap();
     let mass = w.rigid_body(id).unwrap().mass();
     let member_sum: f64 = w.masses().iter().sum();
-    assert!(
-        member_sum > 1.05 * mass,
-        "lens counted once: {member_sum} vs {mass}"
-    );
-    assert_eq!(
-        w.rigid_body(id).unwrap().local_damping,
-        0.7,
-        "material damping"
-    );
+    assert!(member_sum > 1.05 * mass, "lens counted once: {member_sum} vs {mass}");
+    assert_eq!(w.rigid_body(id).unwrap().local_damping, 0.7, "material damping");
     // Free fall without local damping (PFC damping would also slow a free fall): 100 steps,
     // no contact (gap 0.05 - 0.02 m).
     w.rigid_body_mut(id).unwrap().local_damping = 0.0;
@@ -61,14 +50,8 @@ fn clump_pair_dropped_on_plane_rests_with_body_weight() {
     assert!(body.velocity.norm() < 1e-4, "at rest: {:?}", body.velocity);
     let floor = w.walls()[0].force.z;
     let weight = mass * G;
-    println!(
-        "floor {floor} N, body weight {weight} N, member-sum weight {} N",
-        member_sum * G
-    );
-    assert!(
-        rel(-floor, weight) < 1e-3,
-        "floor force {floor} vs M g {weight}"
-    );
+    println!("floor {floor} N, body weight {weight} N, member-sum weight {} N", member_sum * G);
+    assert!(rel(-floor, weight) < 1e-3, "floor force {floor} vs M g {weight}");
     // Both members touch: the clump lies flat.
     let z: Vec<f64> = w.positions().iter().map(|p| p.z).collect();
     assert!((z[0] - z[1]).abs() < 1e-4, "members {z:?}");
@@ -95,7 +78,10 @@ fn clump_pair_dropped_on_plane_rests_with_body_weight() {
         .sum();
     let scalar = bounce.min((b.principal_inertia().min() / kr).sqrt());
     println!("critical step {crit} s; bounce {bounce} s, twist {twist} s, scalar bound {scalar} s");
-    assert!(crit <= bounce * (1.0 + 1e-9) && crit <= twist * (1.0 + 1e-9), "critical step {crit} above a pure mode's 1/omega");
+    assert!(
+        crit <= bounce * (1.0 + 1e-9) && crit <= twist * (1.0 + 1e-9),
+        "critical step {crit} above a pure mode's 1/omega"
+    );
     assert!(crit >= scalar, "critical step {crit} below the scalar bound {scalar}");
 }
 
@@ -104,10 +90,7 @@ fn clump_pair_dropped_on_plane_rests_with_body_weight() {
 /// (sum of body masses times g) within 0.1%.
 #[test]
 fn solve_ratio_settles_clumps_only() {
-    let mat = Material {
-        local_damping: 0.7,
-        ..linear_material(2500.0, 1e5, 1e5, 0.5)
-    };
+    let mat = Material { local_damping: 0.7, ..linear_material(2500.0, 1e5, 1e5, 0.5) };
     let (mut w, m) = world_one_material(mat, ModelKind::Linear);
     add_floor(&mut w, m);
     let t = two_sphere_template(2500.0);
@@ -140,26 +123,16 @@ fn cube_clump_spins_torque_free_keeping_angular_momentum() {
         // A slightly elongated cube so the three moments differ (a generic free top).
         c.push(Vec3::new(s(0), 1.2 * s(1), 1.5 * s(2)));
     }
-    let t =
-        ClumpTemplate::from_sphere_union(&c, &[0.01; 8], 2500.0, UnionGrid { cells: 200 }).unwrap();
-    let id = w
-        .add_clump(&t, Vec3::new(0.0, 0.0, 0.0), UnitQuaternion::identity(), m)
-        .unwrap();
-    w.rigid_body_mut(id)
-        .unwrap()
-        .set_angular_velocity(Vec3::new(3.0, 20.0, 1.0));
+    let t = ClumpTemplate::from_sphere_union(&c, &[0.01; 8], 2500.0, UnionGrid { cells: 200 }).unwrap();
+    let id = w.add_clump(&t, Vec3::new(0.0, 0.0, 0.0), UnitQuaternion::identity(), m).unwrap();
+    w.rigid_body_mut(id).unwrap().set_angular_velocity(Vec3::new(3.0, 20.0, 1.0));
     w.set_timestep(1e-4).unwrap();
     let l0 = w.rigid_body(id).unwrap().angular_momentum();
     let d01 = (w.positions()[0] - w.positions()[7]).norm();
     w.cycle(20_000).unwrap();
     let b = w.rigid_body(id).unwrap();
     let l1 = b.angular_momentum();
-    println!(
-        "|L0| {} |L1| {} |dL| {}",
-        l0.norm(),
-        l1.norm(),
-        (l1 - l0).norm()
-    );
+    println!("|L0| {} |L1| {} |dL| {}", l0.norm(), l1.norm(), (l1 - l0).norm());
     assert!(rel(l1.norm(), l0.norm()) < 1e-9);
     assert!((l1 - l0).norm() < 1e-9 * l0.norm());
     let d = (w.positions()[0] - w.positions()[7]).norm();
@@ -172,11 +145,7 @@ fn plate(l: f64, n: usize) -> TriMesh {
     let mut v = Vec::new();
     for j in 0..=n {
         for i in 0..=n {
-            v.push(Vec3::new(
-                -0.5 * l + l * i as f64 / n as f64,
-                -0.5 * l + l * j as f64 / n as f64,
-                0.0,
-            ));
+            v.push(Vec3::new(-0.5 * l + l * i as f64 / n as f64, -0.5 * l + l * j as f64 / n as f64, 0.0));
         }
     }
     let mut t = Vec::new();
@@ -196,29 +165,17 @@ fn plate(l: f64, n: usize) -> TriMesh {
 /// the momentum exchanged; the DOF mask keeps the hammer from turning or drifting sideways.
 #[test]
 fn guided_hammer_on_sphere_bed_exchanges_vertical_momentum() {
-    let mat = Material {
-        friction: 0.5,
-        ..linear_material(2500.0, 1e6, 1e6, 0.5)
-    };
+    let mat = Material { friction: 0.5, ..linear_material(2500.0, 1e6, 1e6, 0.5) };
     let (mut w, m) = world_one_material(mat, ModelKind::Linear);
     add_floor(&mut w, m);
     let r = 0.01;
     for i in 0..3 {
         for j in 0..3 {
-            let x = Vec3::new(
-                (i as f64 - 1.0) * 2.1 * r + 0.001 * j as f64,
-                (j as f64 - 1.0) * 2.1 * r,
-                r,
-            );
+            let x = Vec3::new((i as f64 - 1.0) * 2.1 * r + 0.001 * j as f64, (j as f64 - 1.0) * 2.1 * r, r);
             w.add_sphere(x, r, m).unwrap();
         }
     }
-    let mut hammer = RigidBody::new(
-        5.0,
-        Vec3::new(0.01, 0.01, 0.01),
-        Vec3::new(0.003, 0.0, 0.06),
-    )
-    .unwrap();
+    let mut hammer = RigidBody::new(5.0, Vec3::new(0.01, 0.01, 0.01), Vec3::new(0.003, 0.0, 0.06)).unwrap();
     hammer.dof = DofMask::VERTICAL_ONLY;
     hammer.velocity = Vec3::new(0.0, 0.0, -1.0);
     let hid = w.add_rigid_body(hammer, &[], None).unwrap();
@@ -226,20 +183,12 @@ fn guided_hammer_on_sphere_bed_exchanges_vertical_momentum() {
     p.pose.translation.vector = Vec3::new(0.003, 0.0, 0.03);
     let wid = w.add_wall(WallShape::Mesh(Box::new(p)), m).unwrap();
     w.attach_wall_to_body(wid, hid).unwrap();
-    assert!(
-        w.set_wall_velocity(wid, Vec3::z()).is_err(),
-        "a riding wall moves with its body"
-    );
+    assert!(w.set_wall_velocity(wid, Vec3::z()).is_err(), "a riding wall moves with its body");
     w.set_gravity(Vec3::new(0.0, 0.0, -G));
     w.set_timestep(2e-6).unwrap();
     let momentum = |w: &World| {
         let b = w.rigid_body(hid).unwrap();
-        let s: f64 = w
-            .masses()
-            .iter()
-            .zip(w.velocities())
-            .map(|(m, v)| m * v.z)
-            .sum();
+        let s: f64 = w.masses().iter().zip(w.velocities()).map(|(m, v)| m * v.z).sum();
         b.mass() * b.velocity.z + s
     };
     let total_mass = 5.0 + w.masses().iter().sum::<f64>();
@@ -254,20 +203,13 @@ fn guided_hammer_on_sphere_bed_exchanges_vertical_momentum() {
     let p1 = momentum(&w);
     let b = w.rigid_body(hid).unwrap();
     let vh = b.velocity.z;
-    println!(
-        "hammer v {vh} m/s, dP {} N s, impulse {impulse} N s, peak {peak} N",
-        p1 - p0
-    );
+    println!("hammer v {vh} m/s, dP {} N s, impulse {impulse} N s, peak {peak} N", p1 - p0);
     assert!(peak > 0.0, "the hammer hit the bed");
     assert!(vh > -0.9, "the hammer was slowed: {vh}");
     assert!(((p1 - p0) - impulse).abs() < 1e-2 * (p1 - p0).abs().max(5.0 * 0.1));
     assert_eq!(b.orientation.angle(), 0.0, "cannot rotate");
     assert_eq!(b.angular_velocity(), Vec3::zeros());
-    assert_eq!(
-        (b.position.x, b.position.y),
-        (0.003, 0.0),
-        "no sideways motion"
-    );
+    assert_eq!((b.position.x, b.position.y), (0.003, 0.0), "no sideways motion");
 }
 
 /// The critical step includes a mesh-surfaced body: a light plate body (0.1 g, lighter than
@@ -303,9 +245,7 @@ fn undamped_clump_bounce_closes_the_energy_ledger() {
     let t = two_sphere_template(2500.0);
     let rot = UnitQuaternion::from_euler_angles(0.4, 0.2, 0.1);
     let id = w.add_clump(&t, Vec3::new(0.0, 0.0, 0.03), rot, m).unwrap();
-    w.rigid_body_mut(id)
-        .unwrap()
-        .set_angular_velocity(Vec3::new(0.0, 5.0, 2.0));
+    w.rigid_body_mut(id).unwrap().set_angular_velocity(Vec3::new(0.0, 5.0, 2.0));
     w.set_gravity(Vec3::new(0.0, 0.0, -G));
     w.set_timestep(1e-5).unwrap();
     let mut worst = 0.0f64;
@@ -314,16 +254,8 @@ fn undamped_clump_bounce_closes_the_energy_ledger() {
         worst = worst.max(w.energy().balance_error().abs());
     }
     let e = w.energy();
-    println!(
-        "worst balance error {worst}, work {} J, kinetic {} J, slip {} J",
-        e.external_work(),
-        e.kinetic(),
-        e.slip
-    );
-    assert!(
-        e.external_work() > 0.0 && e.slip > 0.0,
-        "it fell and hit the floor"
-    );
+    println!("worst balance error {worst}, work {} J, kinetic {} J, slip {} J", e.external_work(), e.kinetic(), e.slip);
+    assert!(e.external_work() > 0.0 && e.slip > 0.0, "it fell and hit the floor");
     assert!(worst < 5e-3, "balance error {worst}");
 }
 

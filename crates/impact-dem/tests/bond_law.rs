@@ -71,12 +71,7 @@ fn axial_response_matches_kn_a() {
         let u = drive(&mut s, &p, &kin, 50);
         assert!(u.broken.is_none());
         let expect = sign * k.axial * 50.0 * du;
-        assert!(
-            rel(s.normal_force, expect) < 1e-6,
-            "{} vs {}",
-            s.normal_force,
-            expect
-        );
+        assert!(rel(s.normal_force, expect) < 1e-6, "{} vs {}", s.normal_force, expect);
         // Compression pushes sphere 2 along +x, sphere 1 along -x.
         assert!(rel(u.loads.force2.x, expect) < 1e-6);
         assert!(rel(u.loads.force1.x, -expect) < 1e-6);
@@ -102,10 +97,8 @@ fn shear_response_matches_ks_a_and_balances() {
     let m2 = Vector3::new(-R, 0.0, 0.0).cross(&u.loads.force2);
     assert!((u.loads.moment2 - m2).norm() < 1e-9 * m2.norm());
     let net_f = u.loads.force1 + u.loads.force2;
-    let net_m = u.loads.moment1
-        + u.loads.moment2
-        + kin.centre1.cross(&u.loads.force1)
-        + kin.centre2.cross(&u.loads.force2);
+    let net_m =
+        u.loads.moment1 + u.loads.moment2 + kin.centre1.cross(&u.loads.force1) + kin.centre2.cross(&u.loads.force2);
     assert!(net_f.norm() < 1e-12 * expect);
     assert!(net_m.norm() < 1e-12 * expect * R);
 }
@@ -148,12 +141,7 @@ fn twisting_response_matches_ks_j() {
 /// Stress reached at the break lies within one increment above the strength.
 fn within_one_increment(b: &BondBreak, strength: f64, increment: f64) {
     assert!(b.stress >= strength, "{} < {}", b.stress, strength);
-    assert!(
-        b.stress < strength + increment * 1.000001,
-        "{} vs {}",
-        b.stress,
-        strength
-    );
+    assert!(b.stress < strength + increment * 1.000001, "{} vs {}", b.stress, strength);
 }
 
 /// Tension break under axial pull at sigma = sigma_c = 842e3 kPa (paper Table 2); the energy
@@ -180,10 +168,7 @@ fn axial_pull_breaks_in_tension_at_strength() {
         assert!(step < 10 * expected_step);
     };
     assert_eq!(b.mode, BreakMode::Tension);
-    assert!(
-        step.abs_diff(expected_step) <= 1,
-        "{step} vs {expected_step}"
-    );
+    assert!(step.abs_diff(expected_step) <= 1, "{step} vs {expected_step}");
     within_one_increment(&b, p.tensile_strength, p.normal_stiffness * du);
     let fn_break = b.stress * g.area;
     assert!(rel(b.energy, fn_break * fn_break / (2.0 * k.axial)) < 1e-9);
@@ -219,11 +204,7 @@ fn bending_breaks_in_tension() {
     let b = drive(&mut s, &p, &kin, 1_000_000).broken.expect("breaks");
     assert_eq!(b.mode, BreakMode::Tension);
     // d sigma per step = beta kn_b I dth R_b / I = beta kn_b R_b dth.
-    within_one_increment(
-        &b,
-        p.tensile_strength,
-        0.5 * p.normal_stiffness * g.radius * dth,
-    );
+    within_one_increment(&b, p.tensile_strength, 0.5 * p.normal_stiffness * g.radius * dth);
 }
 
 /// Twisting break: tau = beta_m |Mt| R_b / J reaches c; mode shear.
@@ -347,9 +328,7 @@ fn rigid_rotation_keeps_magnitudes_and_stresses() {
     // The shear force followed the rotation (to the plane update's O(dt) accuracy).
     let rot = Rotation3::from_scaled_axis(omega * (steps as f64 * dt));
     let expect = rot * fs0;
-    let angle = (s.shear_force.normalize().dot(&expect.normalize()))
-        .clamp(-1.0, 1.0)
-        .acos();
+    let angle = (s.shear_force.normalize().dot(&expect.normalize())).clamp(-1.0, 1.0).acos();
     assert!(angle < 1e-3, "shear force off by {angle} rad");
     assert!(s.shear_force.dot(&s.normal).abs() < 1e-9 * s.shear_force.norm());
 }
@@ -363,12 +342,7 @@ fn parameters_are_validated() {
     assert!(e.to_string().contains("normal stiffness"));
     let mut p = params();
     p.friction_angle = 2.0;
-    assert!(
-        p.validate()
-            .unwrap_err()
-            .to_string()
-            .contains("friction angle")
-    );
+    assert!(p.validate().unwrap_err().to_string().contains("friction angle"));
     p = params();
     p.moment_factor = f64::NAN;
     assert!(p.validate().is_err());

@@ -13,23 +13,16 @@ use nalgebra::Vector3;
 fn run(threads: usize) -> (BondSet, Vec<Vector3<f64>>) {
     let r = 0.01;
     let n = 6;
-    let mut x: Vec<Vector3<f64>> = (0..n)
-        .map(|i| Vector3::new(2.0 * r * i as f64, 0.0, 0.0))
-        .collect();
+    let mut x: Vec<Vector3<f64>> = (0..n).map(|i| Vector3::new(2.0 * r * i as f64, 0.0, 0.0)).collect();
     // Velocity grows quadratically along the chain: the last bond stretches fastest.
-    let v: Vec<Vector3<f64>> = (0..n)
-        .map(|i| Vector3::new(1e-3 * (i * i) as f64, 1e-4 * i as f64, 0.0))
-        .collect();
+    let v: Vec<Vector3<f64>> = (0..n).map(|i| Vector3::new(1e-3 * (i * i) as f64, 1e-4 * i as f64, 0.0)).collect();
     let mut set = BondSet::default();
     set.params.push(BondParams::paper_table2());
     for i in 0..n - 1 {
         set.add(i as u32, i as u32 + 1, 7, 0, Vector3::x());
     }
     let dt = 1e-4;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     let (mut f, mut m) = (vec![Vector3::zeros(); n], vec![Vector3::zeros(); n]);
     pool.install(|| {
         for step in 0..4000 {
@@ -44,9 +37,7 @@ fn run(threads: usize) -> (BondSet, Vec<Vector3<f64>>) {
                 angular_velocity2: Vector3::zeros(),
                 dt,
             });
-            f.iter_mut()
-                .chain(m.iter_mut())
-                .for_each(|a| *a = Vector3::zeros());
+            f.iter_mut().chain(m.iter_mut()).for_each(|a| *a = Vector3::zeros());
             set.scatter(&mut f, &mut m);
             let net: Vector3<f64> = f.iter().sum();
             let scale: f64 = f.iter().map(|a| a.norm()).sum::<f64>().max(1.0);

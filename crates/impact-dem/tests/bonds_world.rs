@@ -33,13 +33,7 @@ fn params() -> BondParams {
 
 /// Two touching spheres of radius R on the x axis, bonded; contact kn = `kn` [N/m].
 fn pair(kn: f64) -> World {
-    let m = Material {
-        density: 1e20,
-        kn,
-        ks: kn,
-        friction: 0.5,
-        ..Material::default()
-    };
+    let m = Material { density: 1e20, kn, ks: kn, friction: 0.5, ..Material::default() };
     let (mut w, mat) = world_one_material(m, ModelKind::Linear);
     let a = w.add_sphere(Vec3::zeros(), R, mat).unwrap();
     let b = w.add_sphere(Vec3::new(2.0 * R, 0.0, 0.0), R, mat).unwrap();

@@ -10,14 +10,8 @@ use impact_dem::{Material, ModelKind, Vec3, World};
 /// (Johnson 1985): tolerance 1 %.
 #[test]
 fn test1_normal_impact_of_identical_spheres() {
-    for (name, e, nu, rho) in [
-        ("glass", 48e9, 0.2, 2800.0),
-        ("limestone", 20e9, 0.25, 2500.0),
-    ] {
-        let (mut w, m) = world_one_material(
-            hertz_material(e, nu, rho, 1.0, 0.0),
-            ModelKind::HertzMindlin,
-        );
+    for (name, e, nu, rho) in [("glass", 48e9, 0.2, 2800.0), ("limestone", 20e9, 0.25, 2500.0)] {
+        let (mut w, m) = world_one_material(hertz_material(e, nu, rho, 1.0, 0.0), ModelKind::HertzMindlin);
         let r = 0.01;
         let a = w.add_sphere(Vec3::new(-r - 1e-5, 0.0, 0.0), r, m).unwrap();
         let b = w.add_sphere(Vec3::new(r + 1e-5, 0.0, 0.0), r, m).unwrap();
@@ -41,17 +35,10 @@ fn test1_normal_impact_of_identical_spheres() {
 /// taken 1e8 times larger so E* = E/(1-nu^2)). Tolerance 1 % against Hertz theory.
 #[test]
 fn test2_sphere_on_rigid_plane() {
-    for (name, e, nu, rho) in [
-        ("Al alloy", 70e9, 0.3, 2699.0),
-        ("Mg alloy", 40e9, 0.35, 1800.0),
-    ] {
+    for (name, e, nu, rho) in [("Al alloy", 70e9, 0.3, 2699.0), ("Mg alloy", 40e9, 0.35, 1800.0)] {
         let mut w = World::new();
-        let m = w
-            .add_material(hertz_material(e, nu, rho, 1.0, 0.0))
-            .unwrap();
-        let rigid = w
-            .add_material(hertz_material(e * 1e8, nu, rho, 1.0, 0.0))
-            .unwrap();
+        let m = w.add_material(hertz_material(e, nu, rho, 1.0, 0.0)).unwrap();
+        let rigid = w.add_material(hertz_material(e * 1e8, nu, rho, 1.0, 0.0)).unwrap();
         w.set_contact_model_all(ModelKind::HertzMindlin);
         add_floor(&mut w, rigid);
         let r = 0.1;
@@ -77,8 +64,7 @@ fn oblique(mat: Material, r: f64, v: f64, theta: f64) -> (f64, f64, f64) {
     let (mut w, m) = world_one_material(mat, ModelKind::HertzMindlin);
     add_floor(&mut w, m);
     let s = w.add_sphere(Vec3::new(0.0, 0.0, r + 1e-7), r, m).unwrap();
-    w.set_velocity(s, Vec3::new(v * theta.sin(), 0.0, -v * theta.cos()))
-        .unwrap();
+    w.set_velocity(s, Vec3::new(v * theta.sin(), 0.0, -v * theta.cos())).unwrap();
     let e_star = mat.young / (1.0 - mat.poisson * mat.poisson);
     let (_, _, tc) = hertz_impact(e_star, r, w.masses()[0], v * theta.cos().max(0.05));
     w.set_timestep(tc / 2000.0).unwrap();
@@ -93,20 +79,14 @@ fn oblique(mat: Material, r: f64, v: f64, theta: f64) -> (f64, f64, f64) {
 /// Hertz it is the Tsuji-type approximation, so the tolerance is 2.5 % absolute.
 #[test]
 fn test3_restitution_sweep() {
-    for (name, e, nu, rho) in [
-        ("Al2O3", 380e9, 0.23, 4000.0),
-        ("cast iron", 100e9, 0.25, 7000.0),
-    ] {
+    for (name, e, nu, rho) in [("Al2O3", 380e9, 0.23, 4000.0), ("cast iron", 100e9, 0.25, 7000.0)] {
         let mut worst: f64 = 0.0;
         for k in 1..=10 {
             let e_in = k as f64 / 10.0;
             let (vn, _, _) = oblique(hertz_material(e, nu, rho, e_in, 0.0), 2.5e-3, 3.9, 0.0);
             let e_out = vn / 3.9;
             worst = worst.max((e_out - e_in).abs());
-            assert!(
-                (e_out - e_in).abs() < 0.025,
-                "{name}: restitution in {e_in} out {e_out}"
-            );
+            assert!((e_out - e_in).abs() < 0.025, "{name}: restitution in {e_in} out {e_out}");
         }
         eprintln!("{name}: worst |e_out - e_in| = {worst:.4}");
     }
@@ -122,10 +102,7 @@ fn test3_restitution_sweep() {
 fn test4_oblique_impact() {
     let mu = 0.092;
     let r = 2.5e-3;
-    for (name, e, nu, rho) in [
-        ("Al2O3", 380e9, 0.23, 4000.0),
-        ("Al alloy", 70e9, 0.33, 2700.0),
-    ] {
+    for (name, e, nu, rho) in [("Al2O3", 380e9, 0.23, 4000.0), ("Al alloy", 70e9, 0.33, 2700.0)] {
         let mat = hertz_material(e, nu, rho, 0.98, mu);
         for deg in [40.0f64, 50.0, 60.0, 70.0, 80.0] {
             let th = deg.to_radians();
@@ -134,26 +111,14 @@ fn test4_oblique_impact() {
             let impulse = mu * (vn_in + vn);
             let vt_theory = vt_in - impulse;
             let w_theory = 5.0 * impulse / (2.0 * r);
-            assert!(
-                rel(vt, vt_theory) < 0.01,
-                "{name} {deg} deg: v_t' {vt} vs {vt_theory}"
-            );
-            assert!(
-                rel(w, w_theory) < 0.01,
-                "{name} {deg} deg: spin {w} vs {w_theory}"
-            );
+            assert!(rel(vt, vt_theory) < 0.01, "{name} {deg} deg: v_t' {vt} vs {vt_theory}");
+            assert!(rel(w, w_theory) < 0.01, "{name} {deg} deg: spin {w} vs {w_theory}");
             let et = vt / vt_in;
             let et_theory = 1.0 - mu * (1.0 + vn / vn_in) / th.tan();
-            assert!(
-                rel(et, et_theory) < 0.01,
-                "{name} {deg} deg: e_t {et} vs {et_theory}"
-            );
+            assert!(rel(et, et_theory) < 0.01, "{name} {deg} deg: e_t {et} vs {et_theory}");
             let angle = (vt / vn).atan();
             let angle_theory = (vt_theory / vn).atan();
-            assert!(
-                rel(angle, angle_theory) < 0.01,
-                "{name} {deg} deg: rebound angle"
-            );
+            assert!(rel(angle, angle_theory) < 0.01, "{name} {deg} deg: rebound angle");
             eprintln!(
                 "{name} {deg} deg (sliding): e_t {et:.5} (theory {et_theory:.5}) spin {w:.3} ({w_theory:.3}) rad/s angle {:.4} ({:.4}) deg",
                 angle.to_degrees(),
@@ -166,14 +131,8 @@ fn test4_oblique_impact() {
             let (vn, vt, w) = oblique(mat, r, 3.9, th);
             let w_sliding = 5.0 * mu * (vn_in + vn) / (2.0 * r);
             // Part of the impact sticks: the tangential impulse is below the Coulomb one.
-            assert!(
-                w < 0.999 * w_sliding && w > 0.0,
-                "{name} {deg} deg: spin {w} below sliding {w_sliding}"
-            );
-            assert!(
-                vt_in - vt <= mu * (vn_in + vn) * (1.0 + 1e-9),
-                "{name} {deg} deg: impulse above Coulomb"
-            );
+            assert!(w < 0.999 * w_sliding && w > 0.0, "{name} {deg} deg: spin {w} below sliding {w_sliding}");
+            assert!(vt_in - vt <= mu * (vn_in + vn) * (1.0 + 1e-9), "{name} {deg} deg: impulse above Coulomb");
             // Angular impulse = R x tangential impulse for a solid sphere: w R = 5/2 dv_t.
             assert!(
                 rel(w * r, 2.5 * (vt_in - vt)) < 0.01,

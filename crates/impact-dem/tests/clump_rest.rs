@@ -15,12 +15,7 @@ const G: f64 = 9.81;
 /// A 4-sphere tetrahedral clump, member radius 10 mm, at density 2650 kg/m^3.
 fn tetra_template() -> ClumpTemplate {
     let a = 0.008;
-    let c = [
-        Vec3::new(a, a, a),
-        Vec3::new(a, -a, -a),
-        Vec3::new(-a, a, -a),
-        Vec3::new(-a, -a, a),
-    ];
+    let c = [Vec3::new(a, a, a), Vec3::new(a, -a, -a), Vec3::new(-a, a, -a), Vec3::new(-a, -a, a)];
     ClumpTemplate::from_sphere_union(&c, &[0.01; 4], 2650.0, UnionGrid { cells: 80 }).unwrap()
 }
 
@@ -33,11 +28,7 @@ fn pack(kn: f64, rotation: bool, viscous: f64) -> World {
 
 /// [`pack`] with local damping coefficient `alpha` [-].
 fn pack_damped(kn: f64, rotation: bool, viscous: f64, alpha: f64) -> World {
-    let mat = Material {
-        local_damping: alpha,
-        normal_damping_ratio: viscous,
-        ..linear_material(2650.0, kn, kn, 0.5)
-    };
+    let mat = Material { local_damping: alpha, normal_damping_ratio: viscous, ..linear_material(2650.0, kn, kn, 0.5) };
     pack_of(mat, rotation)
 }
 
@@ -48,11 +39,8 @@ fn pack_of(mat: Material, rotation: bool) -> World {
     add_side_walls(&mut w, m, 0.1);
     let t = tetra_template();
     for k in 0..8 {
-        let p = Vec3::new(
-            0.025 + 0.05 * (k % 2) as f64,
-            0.025 + 0.05 * ((k / 2) % 2) as f64,
-            0.03 + 0.05 * (k / 4) as f64,
-        );
+        let p =
+            Vec3::new(0.025 + 0.05 * (k % 2) as f64, 0.025 + 0.05 * ((k / 2) % 2) as f64, 0.03 + 0.05 * (k / 4) as f64);
         let rot = UnitQuaternion::from_euler_angles(0.4 * k as f64, 0.7 + 0.3 * k as f64, 0.2);
         let id = w.add_clump(&t, p, rot, m).unwrap();
         w.rigid_body_mut(id).unwrap().dof.rotation = [rotation; 3];
@@ -65,11 +53,7 @@ fn pack_of(mat: Material, rotation: bool) -> World {
 /// Mean height of the clump centres [m].
 fn mean_height(w: &World) -> f64 {
     let n = w.body_count();
-    (0..n as u32)
-        .filter_map(|b| w.rigid_body(BodyId(b)))
-        .map(|b| b.position.z)
-        .sum::<f64>()
-        / n as f64
+    (0..n as u32).filter_map(|b| w.rigid_body(BodyId(b))).map(|b| b.position.z).sum::<f64>() / n as f64
 }
 
 fn body_ke(w: &World) -> f64 {
@@ -186,10 +170,7 @@ fn stiff_clump_pack_rests() {
 #[test]
 fn held_body_does_not_count_as_unbalanced() {
     use impact_dem::rigid::RigidBody;
-    let mat = Material {
-        local_damping: 0.7,
-        ..linear_material(2650.0, 1e6, 1e6, 0.5)
-    };
+    let mat = Material { local_damping: 0.7, ..linear_material(2650.0, 1e6, 1e6, 0.5) };
     let (mut w, m) = world_one_material(mat, ModelKind::Linear);
     add_floor(&mut w, m);
     w.add_sphere(Vec3::new(0.0, 0.0, 0.01), 0.01, m).unwrap();
@@ -202,7 +183,6 @@ fn held_body_does_not_count_as_unbalanced() {
     println!("{out:?}");
     assert!(out.converged, "held body weight counted as imbalance: {out:?}");
 }
-
 
 /// Gravity acts once, on the body's mass at its centre of mass (Newton-Euler: a uniform field
 /// exerts no torque about the centre of mass). A clump whose member spheres do not balance
@@ -353,7 +333,8 @@ fn largest_omega_dt(w: &World, kn: f64, ks: f64) -> f64 {
         }
     }
     for (s, (p, &r)) in w.positions().iter().zip(w.radii()).enumerate() {
-        let planes = [(p.z, Vec3::z()), (p.x, Vec3::x()), (0.1 - p.x, -Vec3::x()), (p.y, Vec3::y()), (0.1 - p.y, -Vec3::y())];
+        let planes =
+            [(p.z, Vec3::z()), (p.x, Vec3::x()), (0.1 - p.x, -Vec3::x()), (p.y, Vec3::y()), (0.1 - p.y, -Vec3::y())];
         for (d, n) in planes {
             if d < r && owner[s] != usize::MAX {
                 add(owner[s], p - n * d, n);
@@ -367,7 +348,9 @@ fn largest_omega_dt(w: &World, kn: f64, ks: f64) -> f64 {
         let mut m = Matrix6::<f64>::zeros();
         m.fixed_view_mut::<3, 3>(0, 0).copy_from(&Matrix3::from_diagonal_element(body.mass().powf(-0.5)));
         m.fixed_view_mut::<3, 3>(3, 3).copy_from(
-            &(e.eigenvectors * Matrix3::from_diagonal(&e.eigenvalues.map(|v| v.powf(-0.5))) * e.eigenvectors.transpose()),
+            &(e.eigenvectors
+                * Matrix3::from_diagonal(&e.eigenvalues.map(|v| v.powf(-0.5)))
+                * e.eigenvectors.transpose()),
         );
         let a = m * k * m;
         let om2 = SymmetricEigen::new((a + a.transpose()) * 0.5).eigenvalues.max();
@@ -399,7 +382,9 @@ fn stiff_clump_pack_creeps_under_a_damping_brake_not_a_ratchet() {
     let omega_dt = largest_omega_dt(&w, 0.52e8, 0.52e8);
     let injected = (early.injected + late.injected) / (early.removed + late.removed);
     let drift_share = late.removed_on_drift / late.removed;
-    println!("early {early:?}\nlate {late:?}\ninjected / removed {injected:e}, omega dt {omega_dt}, drift share {drift_share}");
+    println!(
+        "early {early:?}\nlate {late:?}\ninjected / removed {injected:e}, omega dt {omega_dt}, drift share {drift_share}"
+    );
     assert!(injected < 1e-3, "the damping injects {injected:e} of what it removes");
     assert!(omega_dt < 0.5, "omega dt {omega_dt}");
     // Still creeping, the damping taking most of the gravity work, on the drift.

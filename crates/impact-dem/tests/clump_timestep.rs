@@ -32,11 +32,7 @@ fn dumbbell() -> World {
     let (mut w, m) = world_one_material(mat, ModelKind::Linear);
     let centre = L + R - OVERLAP;
     add_floor(&mut w, m);
-    w.add_wall(
-        WallShape::Plane { point: Vec3::new(0.0, 0.0, 2.0 * centre), normal: -Vec3::z() },
-        m,
-    )
-    .unwrap();
+    w.add_wall(WallShape::Plane { point: Vec3::new(0.0, 0.0, 2.0 * centre), normal: -Vec3::z() }, m).unwrap();
     let t = dumbbell_template();
     let id = w.add_clump(&t, Vec3::new(0.0, 0.0, centre), UnitQuaternion::identity(), m).unwrap();
     w.set_auto_timestep(0.05).unwrap();

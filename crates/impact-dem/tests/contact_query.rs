@@ -101,7 +101,12 @@ fn slipping_linear_pair_is_capped_at_friction() {
     let (mut w, _, _) = pair(linear_material(DENSITY, kn, ks, mu), ModelKind::Linear, 1e-4, v);
     w.cycle(200).unwrap();
     let c = only_contact(&w);
-    assert!(rel(c.shear_force.norm(), mu * c.normal_force) < 1e-9, "{} vs {}", c.shear_force.norm(), mu * c.normal_force);
+    assert!(
+        rel(c.shear_force.norm(), mu * c.normal_force) < 1e-9,
+        "{} vs {}",
+        c.shear_force.norm(),
+        mu * c.normal_force
+    );
     assert!(c.shear_force.y < 0.0);
     assert_matches_step(&w, &c);
 }

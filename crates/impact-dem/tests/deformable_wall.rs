@@ -195,7 +195,11 @@ fn deformable_walls_are_deterministic_for_any_thread_count() {
             let mut rng = ChaCha8Rng::seed_from_u64(11);
             for j in 0..18 {
                 for i in 0..18 {
-                    let c = Vec3::new(0.02 + 0.0145 * i as f64, 0.02 + 0.0145 * j as f64, 0.0075 + rng.random_range(0.0..0.02));
+                    let c = Vec3::new(
+                        0.02 + 0.0145 * i as f64,
+                        0.02 + 0.0145 * j as f64,
+                        0.0075 + rng.random_range(0.0..0.02),
+                    );
                     w.add_sphere(c, 0.007, m).unwrap();
                 }
             }
@@ -212,8 +216,18 @@ fn deformable_walls_are_deterministic_for_any_thread_count() {
                 w.set_wall_vertices(wall, &x, &vel).unwrap();
                 w.step().unwrap();
             }
-            let mut bits: Vec<u64> = w.positions().iter().chain(w.velocities()).flat_map(|p| p.iter().map(|x| x.to_bits()).collect::<Vec<_>>()).collect();
-            bits.extend(w.wall_vertex_forces(wall).unwrap().iter().flat_map(|f| f.iter().map(|x| x.to_bits()).collect::<Vec<_>>()));
+            let mut bits: Vec<u64> = w
+                .positions()
+                .iter()
+                .chain(w.velocities())
+                .flat_map(|p| p.iter().map(|x| x.to_bits()).collect::<Vec<_>>())
+                .collect();
+            bits.extend(
+                w.wall_vertex_forces(wall)
+                    .unwrap()
+                    .iter()
+                    .flat_map(|f| f.iter().map(|x| x.to_bits()).collect::<Vec<_>>()),
+            );
             bits.push(w.energy().work_deformable_walls.to_bits());
             bits
         })

@@ -13,18 +13,13 @@ fn slope(theta_deg: f64, mu: f64) -> (f64, f64) {
     let g = 9.81;
     let kn = 1e6;
     // Normal dashpot removes the settling bounce; no shear dashpot (it would resist slip).
-    let mat = Material {
-        normal_damping_ratio: 0.7,
-        ..linear_material(2500.0, kn, kn, mu)
-    };
+    let mat = Material { normal_damping_ratio: 0.7, ..linear_material(2500.0, kn, kn, mu) };
     let (mut w, m) = world_one_material(mat, ModelKind::Linear);
     add_floor(&mut w, m);
     let r = 0.01;
     let mass = 2500.0 * 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
     let overlap = mass * g * th.cos() / kn;
-    let s = w
-        .add_sphere(Vec3::new(0.0, 0.0, r - overlap), r, m)
-        .unwrap();
+    let s = w.add_sphere(Vec3::new(0.0, 0.0, r - overlap), r, m).unwrap();
     w.set_gravity(Vec3::new(g * th.sin(), 0.0, -g * th.cos()));
     w.set_timestep(2e-6).unwrap();
     let steps = 100_000u64;
@@ -56,10 +51,7 @@ fn slides_above_limit() {
         let (a, slip) = slope(deg, mu);
         let theory = 9.81 * (th.sin() - mu * th.cos());
         eprintln!("slide {deg} deg mu {mu}: a {a:.5} (theory {theory:.5}) slip {slip:.3} m/s");
-        assert!(
-            rel(a, theory) < 0.01,
-            "{deg} deg mu {mu}: a {a} vs {theory}"
-        );
+        assert!(rel(a, theory) < 0.01, "{deg} deg mu {mu}: a {a} vs {theory}");
         assert!(slip > 0.05, "{deg} deg: should slip, slip velocity {slip}");
     }
 }

@@ -13,22 +13,12 @@ use impact_dem::{Material, ModelKind, Vec3, World};
 /// Two materials in a box: Hertz between spheres of material A, linear for the A-B and B-B
 /// pairs, so lane blocks are all-Hertz, all-linear or mixed; local damping and dashpots on.
 fn scene(track_energy: bool) -> World {
-    let a = Material {
-        local_damping: 0.05,
-        ..hertz_material(1e7, 0.3, 2500.0, 0.5, 0.5)
-    };
-    let b = Material {
-        kn: 5e3,
-        ks: 5e3,
-        normal_damping_ratio: 0.1,
-        shear_damping_ratio: 0.1,
-        ..a
-    };
+    let a = Material { local_damping: 0.05, ..hertz_material(1e7, 0.3, 2500.0, 0.5, 0.5) };
+    let b = Material { kn: 5e3, ks: 5e3, normal_damping_ratio: 0.1, shear_damping_ratio: 0.1, ..a };
     let mut w = World::new();
     let ma = w.add_material(a).unwrap();
     let mb = w.add_material(b).unwrap();
-    w.set_contact_model(ma, ma, ModelKind::HertzMindlin)
-        .unwrap();
+    w.set_contact_model(ma, ma, ModelKind::HertzMindlin).unwrap();
     w.set_contact_model(ma, mb, ModelKind::Linear).unwrap();
     w.set_contact_model(mb, mb, ModelKind::Linear).unwrap();
     add_floor(&mut w, ma);
@@ -42,11 +32,7 @@ fn scene(track_energy: bool) -> World {
             for i in 0..12 {
                 let id = (k * 12 + j) * 12 + i;
                 let r = 0.0017 + 0.0002 * ((id * 7) % 5) as f64 / 4.0;
-                let p = Vec3::new(
-                    0.003 + h * i as f64,
-                    0.003 + h * j as f64,
-                    0.002 + h * k as f64,
-                );
+                let p = Vec3::new(0.003 + h * i as f64, 0.003 + h * j as f64, 0.002 + h * k as f64);
                 w.add_sphere(p, r, if k >= 10 { mb } else { ma }).unwrap();
             }
         }
@@ -82,10 +68,7 @@ fn run(track_energy: bool) -> (Vec<u64>, usize) {
 fn assert_same(what: &str, a: &[u64], b: &[u64]) {
     assert_eq!(a.len(), b.len(), "{what}: lengths");
     let first = a.iter().zip(b).position(|(x, y)| x != y);
-    assert!(
-        first.is_none(),
-        "{what}: first difference at value {first:?}"
-    );
+    assert!(first.is_none(), "{what}: first difference at value {first:?}");
 }
 
 #[test]
@@ -94,25 +77,14 @@ fn fast_paths_match_reference_paths_bitwise() {
         set_reference_pair_kernel(true);
         let (reference, contacts) = run(track_energy);
         set_reference_pair_kernel(false);
-        assert!(
-            contacts > 1000,
-            "a dense contact network: {contacts} contacts"
-        );
+        assert!(contacts > 1000, "a dense contact network: {contacts} contacts");
         let (lanes, _) = run(track_energy);
-        assert_same(
-            &format!("lane kernel, energy {track_energy}"),
-            &reference,
-            &lanes,
-        );
+        assert_same(&format!("lane kernel, energy {track_energy}"), &reference, &lanes);
         if set_isa(Isa::Avx2) {
             let (avx2, _) = run(track_energy);
             assert!(set_isa(Isa::Baseline));
             let (baseline, _) = run(track_energy);
-            assert_same(
-                &format!("AVX2 vs baseline, energy {track_energy}"),
-                &avx2,
-                &baseline,
-            );
+            assert_same(&format!("AVX2 vs baseline, energy {track_energy}"), &avx2, &baseline);
             assert_same("baseline vs reference", &reference, &baseline);
         }
     }

@@ -9,10 +9,7 @@ use impact_dem::{Material, ModelKind, Vec3};
 
 /// Head-on impact of two equal spheres; returns (contact time, restitution).
 fn impact(kn: f64, beta: f64) -> (f64, f64, f64) {
-    let mat = Material {
-        normal_damping_ratio: beta,
-        ..linear_material(2500.0, kn, kn, 0.0)
-    };
+    let mat = Material { normal_damping_ratio: beta, ..linear_material(2500.0, kn, kn, 0.0) };
     let (mut w, m) = world_one_material(mat, ModelKind::Linear);
     let r = 0.005;
     let a = w.add_sphere(Vec3::new(-r - 1e-6, 0.0, 0.0), r, m).unwrap();

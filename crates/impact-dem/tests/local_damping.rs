@@ -15,10 +15,7 @@ use impact_dem::{Material, ModelKind, Vec3};
 fn local_damping_amplitude_ratio() {
     for alpha in [0.05, 0.2, 0.7] {
         let kn = 1e5;
-        let mat = Material {
-            local_damping: alpha,
-            ..linear_material(2500.0, kn, kn, 0.0)
-        };
+        let mat = Material { local_damping: alpha, ..linear_material(2500.0, kn, kn, 0.0) };
         let (mut w, m) = world_one_material(mat, ModelKind::Linear);
         add_floor(&mut w, m);
         let r = 0.01;
@@ -45,10 +42,7 @@ fn local_damping_amplitude_ratio() {
         for k in 1..extremes.len() {
             let ratio = extremes[k] / extremes[k - 1];
             eprintln!("alpha {alpha}: half cycle {k} ratio {ratio:.5} (theory {theory:.5})");
-            assert!(
-                rel(ratio, theory) < 0.01,
-                "alpha {alpha} half cycle {k}: {ratio} vs {theory}"
-            );
+            assert!(rel(ratio, theory) < 0.01, "alpha {alpha} half cycle {k}: {ratio} vs {theory}");
         }
         assert!(extremes.len() == 5, "four half cycles seen");
         assert!(w.energy().local_damping > 0.0);

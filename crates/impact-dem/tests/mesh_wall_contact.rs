@@ -16,11 +16,7 @@ fn grid(lx: f64, ly: f64, nx: usize, ny: usize) -> TriMesh {
     let mut v = Vec::new();
     for j in 0..=ny {
         for i in 0..=nx {
-            v.push(Vec3::new(
-                lx * i as f64 / nx as f64,
-                ly * j as f64 / ny as f64,
-                0.0,
-            ));
+            v.push(Vec3::new(lx * i as f64 / nx as f64, ly * j as f64 / ny as f64, 0.0));
         }
     }
     let idx = |i: usize, j: usize| (j * (nx + 1) + i) as u32;
@@ -35,10 +31,7 @@ fn grid(lx: f64, ly: f64, nx: usize, ny: usize) -> TriMesh {
 }
 
 fn material() -> Material {
-    Material {
-        normal_damping_ratio: 0.2,
-        ..linear_material(2500.0, 1e5, 1e5, 0.5)
-    }
+    Material { normal_damping_ratio: 0.2, ..linear_material(2500.0, 1e5, 1e5, 0.5) }
 }
 
 /// Drops a sphere onto `floor` (None = plane z = 0) and returns (z, floor force z) after it
@@ -72,14 +65,8 @@ fn sphere_on_mesh_floor_matches_plane_wall() {
     println!("plane z {z0} F {f0}; two triangles z {z1} F {f1}; 800 triangles z {z2} F {f2}");
     assert!(rel(-f0, m * G) < 1e-6, "plane carries the weight");
     let (d0, d1, d2) = (0.01 - z0, 0.01 - z1, 0.01 - z2);
-    assert!(
-        rel(d1, d0) < 1e-9 && rel(d2, d0) < 1e-9,
-        "overlaps {d0} {d1} {d2}"
-    );
-    assert!(
-        rel(f1, f0) < 1e-9 && rel(f2, f0) < 1e-9,
-        "forces {f0} {f1} {f2}"
-    );
+    assert!(rel(d1, d0) < 1e-9 && rel(d2, d0) < 1e-9, "overlaps {d0} {d1} {d2}");
+    assert!(rel(f1, f0) < 1e-9 && rel(f2, f0) < 1e-9, "forces {f0} {f1} {f2}");
 }
 
 /// Rolling on an inclined plane of `theta` [rad] made of `cells` x 2 squares (4 cells x 2
@@ -88,10 +75,7 @@ fn sphere_on_mesh_floor_matches_plane_wall() {
 /// (the rolling solution's), and the largest slip speed of the contact point [m/s]. A shear
 /// dashpot (0.3 of critical) removes the start-up oscillation of the shear spring first.
 fn incline_rolling(theta: f64, cells: usize) -> (f64, f64, f64) {
-    let mat = Material {
-        shear_damping_ratio: 0.3,
-        ..material()
-    };
+    let mat = Material { shear_damping_ratio: 0.3, ..material() };
     let (mut w, m) = world_one_material(mat, ModelKind::Linear);
     let mut mesh = grid(2.0, 0.2, cells, 2);
     let rot = UnitQuaternion::from_euler_angles(0.0, theta, 0.0);
@@ -135,14 +119,9 @@ fn sphere_rolls_across_triangle_edges_as_on_a_plane() {
     // 5 mm cells: the sphere travels ~75 mm.
     let (a, fmin, slip) = incline_rolling(theta, 400);
     let expect = 5.0 / 7.0 * G * theta.sin();
-    println!(
-        "a {a} m/s^2 (5/7 g sin = {expect}), min friction / rolling {fmin}, max slip {slip} m/s"
-    );
+    println!("a {a} m/s^2 (5/7 g sin = {expect}), min friction / rolling {fmin}, max slip {slip} m/s");
     assert!(rel(a, expect) < 1e-2, "a {a} vs {expect}");
-    assert!(
-        fmin > 0.9,
-        "friction dropped to {fmin} of the rolling value"
-    );
+    assert!(fmin > 0.9, "friction dropped to {fmin} of the rolling value");
     assert!(slip < 1e-4, "contact slipped at {slip} m/s");
 }
 
@@ -153,20 +132,11 @@ fn moving_mesh_wall_pushes_like_a_moving_plane() {
     let run = |mesh: bool| {
         let (mut w, m) = world_one_material(material(), ModelKind::Linear);
         let id = if mesh {
-            w.add_wall(WallShape::Mesh(Box::new(grid(0.1, 0.1, 3, 3))), m)
-                .unwrap()
+            w.add_wall(WallShape::Mesh(Box::new(grid(0.1, 0.1, 3, 3))), m).unwrap()
         } else {
-            w.add_wall(
-                WallShape::Plane {
-                    point: Vec3::zeros(),
-                    normal: Vec3::z(),
-                },
-                m,
-            )
-            .unwrap()
+            w.add_wall(WallShape::Plane { point: Vec3::zeros(), normal: Vec3::z() }, m).unwrap()
         };
-        w.add_sphere(Vec3::new(0.05, 0.05, 0.0101), 0.01, m)
-            .unwrap();
+        w.add_sphere(Vec3::new(0.05, 0.05, 0.0101), 0.01, m).unwrap();
         w.set_wall_velocity(id, Vec3::new(0.0, 0.0, 0.2)).unwrap();
         w.set_timestep(1e-5).unwrap();
         let mut peak = 0.0f64;

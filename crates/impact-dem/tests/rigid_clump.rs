@@ -2,8 +2,7 @@
 //! member-load summation, against analytic values.
 
 use impact_dem::rigid::{
-    Clump, ClumpTemplate, MassProperties, UnionGrid, principal_inertia, sum_member_loads,
-    union_of_spheres_properties,
+    Clump, ClumpTemplate, MassProperties, UnionGrid, principal_inertia, sum_member_loads, union_of_spheres_properties,
 };
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use std::f64::consts::PI;
@@ -45,10 +44,7 @@ fn two_touching_spheres_match_parallel_axis_theorem() {
 #[test]
 fn overlapping_spheres_count_the_lens_once() {
     let (r, d) = (0.01, 0.012);
-    let c = [
-        Vector3::new(0.0, 0.0, 0.0),
-        Vector3::new(0.3 * d, 0.4 * d, (1.0f64 - 0.25).sqrt() * d),
-    ];
+    let c = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.3 * d, 0.4 * d, (1.0f64 - 0.25).sqrt() * d)];
     let p = union_of_spheres_properties(&c, &[r, r], RHO, UnionGrid::default()).unwrap();
     let lens = PI * (4.0 * r + d) * (2.0 * r - d).powi(2) / 12.0;
     let v = 2.0 * 4.0 / 3.0 * PI * r.powi(3) - lens;
@@ -65,8 +61,7 @@ fn overlapping_spheres_count_the_lens_once() {
 fn principal_axes_of_rotated_tensor_recovered() {
     let r = UnitQuaternion::from_euler_angles(0.7, -0.3, 2.1);
     let m = r.to_rotation_matrix();
-    let i =
-        m.matrix() * Matrix3::from_diagonal(&Vector3::new(1.0, 2.0, 2.5)) * m.matrix().transpose();
+    let i = m.matrix() * Matrix3::from_diagonal(&Vector3::new(1.0, 2.0, 2.5)) * m.matrix().transpose();
     let p = principal_inertia(&i).unwrap();
     assert!((p.moments - Vector3::new(1.0, 2.0, 2.5)).norm() < 1e-12);
     let got = p.axes.to_rotation_matrix();
@@ -81,11 +76,7 @@ fn principal_axes_of_rotated_tensor_recovered() {
 /// moments (to the grid accuracy, 1e-3) and principal axes turned by R (within 1e-3 rad).
 #[test]
 fn principal_axes_of_rotated_clump_recovered() {
-    let c0 = [
-        Vector3::new(0.0, 0.0, 0.0),
-        Vector3::new(0.03, 0.0, 0.0),
-        Vector3::new(0.0, 0.015, 0.0),
-    ];
+    let c0 = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.03, 0.0, 0.0), Vector3::new(0.0, 0.015, 0.0)];
     let radii = [0.012, 0.01, 0.008];
     let rot = UnitQuaternion::from_euler_angles(0.5, 0.9, -1.3);
     let shift = Vector3::new(0.1, -0.2, 0.05);
@@ -113,25 +104,16 @@ fn principal_axes_of_rotated_clump_recovered() {
 /// O(omega^2 r dt^2)).
 #[test]
 fn member_velocities_are_rigid_body_field() {
-    let c = [
-        Vector3::new(-0.01, 0.0, 0.0),
-        Vector3::new(0.01, 0.005, 0.0),
-        Vector3::new(0.0, 0.0, 0.012),
-    ];
-    let t =
-        ClumpTemplate::from_sphere_union(&c, &[0.008, 0.008, 0.006], RHO, UnionGrid { cells: 100 })
-            .unwrap();
-    let mut clump =
-        Clump::new(&t, Vector3::new(1.0, 2.0, 3.0), UnitQuaternion::identity()).unwrap();
+    let c = [Vector3::new(-0.01, 0.0, 0.0), Vector3::new(0.01, 0.005, 0.0), Vector3::new(0.0, 0.0, 0.012)];
+    let t = ClumpTemplate::from_sphere_union(&c, &[0.008, 0.008, 0.006], RHO, UnionGrid { cells: 100 }).unwrap();
+    let mut clump = Clump::new(&t, Vector3::new(1.0, 2.0, 3.0), UnitQuaternion::identity()).unwrap();
     // Placed members equal the input centres shifted by (position - centroid).
     for (p, ci) in clump.positions().iter().zip(&c) {
         let expect = ci - t.properties.centroid + Vector3::new(1.0, 2.0, 3.0);
         assert!((p - expect).norm() < 1e-12);
     }
     clump.body.velocity = Vector3::new(0.1, -0.2, 0.3);
-    clump
-        .body
-        .set_angular_velocity(Vector3::new(3.0, -1.0, 2.0));
+    clump.body.set_angular_velocity(Vector3::new(3.0, -1.0, 2.0));
     clump.update_members();
     let p0 = clump.positions().to_vec();
     let v0 = clump.velocities().to_vec();
@@ -140,11 +122,7 @@ fn member_velocities_are_rigid_body_field() {
     clump.update_members();
     for i in 0..clump.len() {
         let fd = (clump.positions()[i] - p0[i]) / dt;
-        assert!(
-            (fd - v0[i]).norm() < 1e-4 * v0[i].norm(),
-            "member {i}: {fd} vs {}",
-            v0[i]
-        );
+        assert!((fd - v0[i]).norm() < 1e-4 * v0[i].norm(), "member {i}: {fd} vs {}", v0[i]);
     }
 }
 
@@ -153,10 +131,7 @@ fn member_velocities_are_rigid_body_field() {
 #[test]
 fn member_loads_sum_to_force_and_torque() {
     let centre = Vector3::new(1.0, 1.0, 1.0);
-    let pos = [
-        centre + Vector3::new(0.1, 0.0, 0.0),
-        centre - Vector3::new(0.1, 0.0, 0.0),
-    ];
+    let pos = [centre + Vector3::new(0.1, 0.0, 0.0), centre - Vector3::new(0.1, 0.0, 0.0)];
     let f = [Vector3::new(0.0, 5.0, 0.0), Vector3::new(0.0, -5.0, 0.0)];
     let m = [Vector3::new(0.0, 0.0, 0.25), Vector3::zeros()];
     let (force, torque) = sum_member_loads(&centre, &pos, &f, &m);
@@ -176,19 +151,12 @@ fn template_with_given_properties_and_errors() {
     let c = [Vector3::zeros(), Vector3::new(0.0, 0.0, 0.02)];
     let t = ClumpTemplate::with_properties(&c, &[0.01, 0.01], props).unwrap();
     assert!((t.principal.moments - Vector3::new(1e-3, 2e-3, 2.5e-3)).norm() < 1e-15);
-    let b = t
-        .body(Vector3::zeros(), UnitQuaternion::identity())
-        .unwrap();
+    let b = t.body(Vector3::zeros(), UnitQuaternion::identity()).unwrap();
     assert_eq!(b.mass(), 3.0);
     assert!(ClumpTemplate::with_properties(&c, &[0.01], props).is_err());
     assert!(ClumpTemplate::with_properties(&[], &[], props).is_err());
-    assert!(
-        ClumpTemplate::from_sphere_union(&c, &[0.01, -1.0], RHO, UnionGrid::default()).is_err()
-    );
-    let bad = MassProperties {
-        inertia: Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, 5.0)),
-        ..props
-    };
+    assert!(ClumpTemplate::from_sphere_union(&c, &[0.01, -1.0], RHO, UnionGrid::default()).is_err());
+    let bad = MassProperties { inertia: Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, 5.0)), ..props };
     assert!(ClumpTemplate::with_properties(&c, &[0.01, 0.01], bad).is_err());
 }
 
@@ -196,22 +164,13 @@ fn template_with_given_properties_and_errors() {
 /// rows are computed in parallel and summed in row order).
 #[test]
 fn union_integral_is_thread_count_independent() {
-    let c = [
-        Vector3::new(0.0, 0.0, 0.0),
-        Vector3::new(0.011, 0.003, -0.002),
-        Vector3::new(-0.004, 0.012, 0.006),
-    ];
+    let c = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.011, 0.003, -0.002), Vector3::new(-0.004, 0.012, 0.006)];
     let radii = [0.01, 0.008, 0.009];
     let runs: Vec<MassProperties> = [1, 2, 4]
         .iter()
         .map(|&t| {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(t)
-                .build()
-                .unwrap();
-            pool.install(|| {
-                union_of_spheres_properties(&c, &radii, RHO, UnionGrid::default()).unwrap()
-            })
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build().unwrap();
+            pool.install(|| union_of_spheres_properties(&c, &radii, RHO, UnionGrid::default()).unwrap())
         })
         .collect();
     assert_eq!(runs[0], runs[1]);

@@ -64,14 +64,8 @@ fn intermediate_axis_flip_period_matches_elliptic_solution() {
     let lb = b.body_angular_momentum();
     let m2 = lb.norm_squared();
     let e = b.kinetic_energy().rotational;
-    let (i1, i2, i3) = if m2 > 2.0 * e * i[1] {
-        (i[0], i[1], i[2])
-    } else {
-        (i[2], i[1], i[0])
-    };
-    let lambda = ((i3 - i2) * (m2 - 2.0 * e * i1) / (i1 * i2 * i3))
-        .abs()
-        .sqrt();
+    let (i1, i2, i3) = if m2 > 2.0 * e * i[1] { (i[0], i[1], i[2]) } else { (i[2], i[1], i[0]) };
+    let lambda = ((i3 - i2) * (m2 - 2.0 * e * i1) / (i1 * i2 * i3)).abs().sqrt();
     let k2 = (i2 - i1) * (2.0 * e * i3 - m2) / ((i3 - i2) * (m2 - 2.0 * e * i1));
     assert!(k2 > 0.0 && k2 < 1.0, "k^2 = {k2}");
     let half_period = 2.0 * elliptic_k(k2) / lambda;
@@ -90,11 +84,7 @@ fn intermediate_axis_flip_period_matches_elliptic_solution() {
         }
         prev = w;
     }
-    assert!(
-        crossings.len() >= 3,
-        "only {} flips in {t} s",
-        crossings.len()
-    );
+    assert!(crossings.len() >= 3, "only {} flips in {t} s", crossings.len());
     let measured = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
     let rel = (measured - half_period).abs() / half_period;
     println!("flip half-period measured {measured:.5} s, analytic {half_period:.5} s, rel {rel:e}");
@@ -164,16 +154,10 @@ fn constant_torque_spin_up() {
     let t = n as f64 * dt;
     let w = b.angular_velocity();
     let expect = torque * t / 1.0;
-    assert!(
-        (w - axis * expect).norm() / expect < 1e-9,
-        "omega {w} vs {expect}"
-    );
+    assert!((w - axis * expect).norm() / expect < 1e-9, "omega {w} vs {expect}");
     let angle = b.orientation.angle_to(&q0);
     let expect_angle = torque * t * t / 2.0;
-    assert!(
-        (angle - expect_angle).abs() / expect_angle < 1e-3,
-        "angle {angle} vs {expect_angle}"
-    );
+    assert!((angle - expect_angle).abs() / expect_angle < 1e-3, "angle {angle} vs {expect_angle}");
 }
 
 /// Constant force, central differences: v(t+dt/2) = v(t-dt/2) + F/m dt exactly, so after n
@@ -203,10 +187,7 @@ fn guided_body_moves_only_vertically() {
     b.dof = DofMask::VERTICAL_ONLY;
     for _ in 0..100 {
         b.clear_loads();
-        b.add_force_at(
-            &Vector3::new(100.0, -50.0, -5000.0),
-            &Vector3::new(0.1, 0.2, 0.0),
-        );
+        b.add_force_at(&Vector3::new(100.0, -50.0, -5000.0), &Vector3::new(0.1, 0.2, 0.0));
         b.advance(1e-3);
     }
     assert_eq!(b.position.x, 0.0);
@@ -253,15 +234,8 @@ fn local_damping_scales_unbalanced_load() {
     // to the O(1/n) of the staggered velocities.
     let angle = b.orientation.angle();
     let expect = 0.7 * (f * b.position.x + t * angle);
-    assert!(
-        (dissipated - expect).abs() / expect < 5e-3,
-        "{dissipated} vs {expect}"
-    );
-    assert!(
-        (b.velocity.x - f * dt * factor).abs() < 1e-12,
-        "v {}",
-        b.velocity.x
-    );
+    assert!((dissipated - expect).abs() / expect < 5e-3, "{dissipated} vs {expect}");
+    assert!((b.velocity.x - f * dt * factor).abs() < 1e-12, "v {}", b.velocity.x);
     assert!((b.angular_velocity().z - t / 2.0 * dt * factor).abs() < 1e-12);
 }
 
@@ -312,9 +286,6 @@ fn rotation_substeps_give_second_order_energy_error() {
         max_e
     };
     let (e1, e4) = (run(1), run(4));
-    println!(
-        "energy error 1 substep {e1:e}, 4 substeps {e4:e}, ratio {}",
-        e1 / e4
-    );
+    println!("energy error 1 substep {e1:e}, 4 substeps {e4:e}, ratio {}", e1 / e4);
     assert!((e1 / e4 - 16.0).abs() < 0.2 * 16.0);
 }

@@ -16,15 +16,9 @@ use nalgebra::{UnitQuaternion, Vector3};
 fn tilted_dumbbell_settles_level_on_mesh_floor() {
     let (r, rho, kn, g) = (0.01, 2500.0, 2.0e5, Vector3::new(0.0, 0.0, -9.81));
     let centres = [Vector3::new(-0.02, 0.0, 0.0), Vector3::new(0.02, 0.0, 0.0)];
-    let template =
-        ClumpTemplate::from_sphere_union(&centres, &[r, r], rho, UnionGrid::default()).unwrap();
+    let template = ClumpTemplate::from_sphere_union(&centres, &[r, r], rho, UnionGrid::default()).unwrap();
     let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), 0.3);
-    let mut clump = Clump::new(
-        &template,
-        Vector3::new(0.0, 0.0, 0.02 * 0.3f64.sin() + r + 0.005),
-        tilt,
-    )
-    .unwrap();
+    let mut clump = Clump::new(&template, Vector3::new(0.0, 0.0, 0.02 * 0.3f64.sin() + r + 0.005), tilt).unwrap();
     clump.body.local_damping = 0.7;
     let floor = TriMesh::from_triangles(
         "floor",
@@ -55,12 +49,7 @@ fn tilted_dumbbell_settles_level_on_mesh_floor() {
         clump.update_members();
         for i in 0..clump.len() {
             found.clear();
-            counts[i] = floor.sphere_contacts(
-                &clump.positions()[i],
-                clump.radii()[i],
-                &mut scratch,
-                &mut found,
-            );
+            counts[i] = floor.sphere_contacts(&clump.positions()[i], clump.radii()[i], &mut scratch, &mut found);
             forces[i] = Vector3::zeros();
             moments[i] = Vector3::zeros();
             for c in &found {
@@ -79,10 +68,7 @@ fn tilted_dumbbell_settles_level_on_mesh_floor() {
     for (i, (p, count)) in clump.positions().iter().zip(&counts).enumerate() {
         let overlap = r - p.z;
         assert_eq!(*count, 1, "member {i}");
-        assert!(
-            (overlap - expect).abs() / expect < 0.01,
-            "member {i}: overlap {overlap:e} vs {expect:e}"
-        );
+        assert!((overlap - expect).abs() / expect < 0.01, "member {i}: overlap {overlap:e} vs {expect:e}");
     }
     let axis = clump.positions()[1] - clump.positions()[0];
     assert!(axis.z.abs() / axis.norm() < 1e-3, "not level: {axis}");

@@ -21,10 +21,7 @@ const KS: f64 = 5e5;
 const RHO: f64 = 2500.0;
 
 fn material(friction: f64, mu_r: f64) -> Material {
-    Material {
-        rolling_friction: mu_r,
-        ..linear_material(RHO, KN, KS, friction)
-    }
+    Material { rolling_friction: mu_r, ..linear_material(RHO, KN, KS, friction) }
 }
 
 fn sphere_mass(r: f64) -> f64 {
@@ -84,11 +81,7 @@ fn sphere_on_floor(friction: f64, mu_r: f64, gravity: Vec3, dt: f64) -> (World, 
 
 /// [`sphere_on_floor`] with a rolling dashpot of ratio `eta` [-].
 fn sphere_on_damped_floor(friction: f64, mu_r: f64, eta: f64, gravity: Vec3, dt: f64) -> (World, usize, f64) {
-    let mat = Material {
-        normal_damping_ratio: 0.7,
-        rolling_damping: eta,
-        ..material(friction, mu_r)
-    };
+    let mat = Material { normal_damping_ratio: 0.7, rolling_damping: eta, ..material(friction, mu_r) };
     let (mut w, m) = world_one_material(mat, ModelKind::Linear);
     add_floor(&mut w, m);
     let r = 0.01;

@@ -3,8 +3,7 @@
 //! completeness against brute force.
 
 use impact_dem::trimesh::{
-    ContactFeature, MeshContact, MeshQueryScratch, TriMesh, TriangleFeature,
-    closest_point_on_triangle,
+    ContactFeature, MeshContact, MeshQueryScratch, TriMesh, TriangleFeature, closest_point_on_triangle,
 };
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
@@ -32,12 +31,7 @@ fn contacts(mesh: &TriMesh, c: Vector3<f64>, r: f64) -> Vec<MeshContact> {
 /// Square [-1,1]^2 in the z = 0 plane of its own frame, two triangles sharing the diagonal
 /// (-1,-1)-(1,1).
 fn square() -> TriMesh {
-    let verts = vec![
-        v(-1.0, -1.0, 0.0),
-        v(1.0, -1.0, 0.0),
-        v(1.0, 1.0, 0.0),
-        v(-1.0, 1.0, 0.0),
-    ];
+    let verts = vec![v(-1.0, -1.0, 0.0), v(1.0, -1.0, 0.0), v(1.0, 1.0, 0.0), v(-1.0, 1.0, 0.0)];
     TriMesh::from_triangles("square", verts, vec![[0, 1, 2], [0, 2, 3]]).unwrap()
 }
 
@@ -52,17 +46,9 @@ fn closest_point_each_voronoi_region() {
         (v(-1.0, -0.5, 0.5), TriangleFeature::Vertex(0), a),
         (v(2.0, -0.5, -0.3), TriangleFeature::Vertex(1), b),
         (v(-0.5, 2.0, 0.3), TriangleFeature::Vertex(2), c),
-        (
-            v(0.5, -1.0, 0.2),
-            TriangleFeature::Edge(0),
-            v(0.5, 0.0, 0.0),
-        ),
+        (v(0.5, -1.0, 0.2), TriangleFeature::Edge(0), v(0.5, 0.0, 0.0)),
         (v(1.0, 1.0, 0.5), TriangleFeature::Edge(1), v(0.5, 0.5, 0.0)),
-        (
-            v(-1.0, 0.25, -2.0),
-            TriangleFeature::Edge(2),
-            v(0.0, 0.25, 0.0),
-        ),
+        (v(-1.0, 0.25, -2.0), TriangleFeature::Edge(2), v(0.0, 0.25, 0.0)),
     ];
     for (p, f, q) in cases {
         let (got, feat) = closest_point_on_triangle(&p, &a, &b, &c);
@@ -78,17 +64,11 @@ fn closest_point_each_voronoi_region() {
 fn closest_point_beats_dense_sampling() {
     let mut s = 12345u64;
     let mut rnd = move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
+        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         ((s >> 11) as f64 / (1u64 << 53) as f64) * 4.0 - 2.0
     };
     for _ in 0..200 {
-        let (a, b, c) = (
-            v(rnd(), rnd(), rnd()),
-            v(rnd(), rnd(), rnd()),
-            v(rnd(), rnd(), rnd()),
-        );
+        let (a, b, c) = (v(rnd(), rnd(), rnd()), v(rnd(), rnd(), rnd()), v(rnd(), rnd(), rnd()));
         let p = v(rnd(), rnd(), rnd());
         let (q, _) = closest_point_on_triangle(&p, &a, &b, &c);
         let n = 60;
@@ -101,19 +81,10 @@ fn closest_point_beats_dense_sampling() {
         }
         assert!((q - p).norm() <= best + 1e-12);
         let scale = (b - a).norm().max((c - a).norm());
-        assert!(
-            best - (q - p).norm() < 0.1 * scale,
-            "sample should get close"
-        );
+        assert!(best - (q - p).norm() < 0.1 * scale, "sample should get close");
         // Barycentric coordinates of q.
         let (e0, e1, d) = (b - a, c - a, q - a);
-        let (d00, d01, d11, d20, d21) = (
-            e0.dot(&e0),
-            e0.dot(&e1),
-            e1.dot(&e1),
-            d.dot(&e0),
-            d.dot(&e1),
-        );
+        let (d00, d01, d11, d20, d21) = (e0.dot(&e0), e0.dot(&e1), e1.dot(&e1), d.dot(&e0), d.dot(&e1));
         let den = d00 * d11 - d01 * d01;
         let bv = (d11 * d20 - d01 * d21) / den;
         let bw = (d00 * d21 - d01 * d20) / den;
@@ -138,13 +109,7 @@ fn sphere_on_tilted_square_matches_plane() {
     };
     let n = rot * Vector3::z();
     let (r, depth) = (0.1, 0.013);
-    for foot_local in [
-        v(0.4, -0.3, 0.0),
-        v(-0.5, 0.2, 0.0),
-        v(0.3, 0.3, 0.0),
-        v(0.0, 0.0, 0.0),
-        v(-0.7, -0.7, 0.0),
-    ] {
+    for foot_local in [v(0.4, -0.3, 0.0), v(-0.5, 0.2, 0.0), v(0.3, 0.3, 0.0), v(0.0, 0.0, 0.0), v(-0.7, -0.7, 0.0)] {
         let foot = rot * foot_local + shift;
         let centre = foot + n * (r - depth);
         for mesh in [&posed, &baked] {
@@ -165,7 +130,6 @@ fn sphere_on_tilted_square_matches_plane() {
     // Out of reach: no contact.
     assert!(contacts(&posed, shift + n * 0.1001, 0.1).is_empty());
 }
-
 
 /// No double count at a convex shared edge or vertex of a box: a sphere off the edge x = 1,
 /// z = 1 at 45 degrees touches the edge once, with normal (1, 0, 1)/sqrt 2 and overlap
@@ -220,17 +184,11 @@ fn concave_corner_keeps_both_faces_thin_plate_only_near_face() {
     let sq = square();
     let mut verts = sq.vertices().to_vec();
     verts.extend(sq.vertices().iter().map(|p| p - v(0.0, 0.0, 0.05)));
-    let plate = TriMesh::from_triangles(
-        "plate",
-        verts,
-        vec![[0, 1, 2], [0, 2, 3], [4, 6, 5], [4, 7, 6]],
-    )
-    .unwrap();
+    let plate = TriMesh::from_triangles("plate", verts, vec![[0, 1, 2], [0, 2, 3], [4, 6, 5], [4, 7, 6]]).unwrap();
     let cs = contacts(&plate, v(0.2, -0.1, 0.09), r);
     assert_eq!(cs.len(), 1, "{cs:?}");
     assert!((cs[0].overlap - 0.01).abs() < 1e-12 && cs[0].normal.z > 0.999);
 }
-
 
 /// Convex curved region: a sphere (r = 0.2) pressed into a finely meshed ball (R = 1, 48
 /// bands, so the overlap patch covers many facets) gets ONE contact, and it is the brute-force
@@ -241,9 +199,7 @@ fn convex_curved_mesh_one_contact_equal_to_brute_force() {
     let ball = uv_sphere(48, 1.0);
     let mut s = 7u64;
     let mut rnd = move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
+        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         (s >> 11) as f64 / (1u64 << 53) as f64
     };
     let mut scratch = MeshQueryScratch::default();
@@ -310,12 +266,8 @@ fn faceted_cylinder_inside_one_contact() {
     }
     let mut tris = Vec::new();
     for j in 0..n {
-        let (a0, a1, b0, b1) = (
-            2 * j as u32,
-            2 * j as u32 + 1,
-            (2 * ((j + 1) % n)) as u32,
-            (2 * ((j + 1) % n)) as u32 + 1,
-        );
+        let (a0, a1, b0, b1) =
+            (2 * j as u32, 2 * j as u32 + 1, (2 * ((j + 1) % n)) as u32, (2 * ((j + 1) % n)) as u32 + 1);
         tris.push([a0, b1, b0]); // inward normals
         tris.push([a0, a1, b1]);
     }
@@ -342,10 +294,7 @@ fn faceted_cylinder_inside_one_contact() {
         tube.smooth_angle = 0.0;
         unmerged = unmerged.max(contacts(&tube, centre, r).len());
     }
-    assert!(
-        unmerged > 1,
-        "over a facet joint both facets' face regions hold the centre"
-    );
+    assert!(unmerged > 1, "over a facet joint both facets' face regions hold the centre");
 }
 
 /// World bounds follow the pose: a unit box shifted by (1, 2, 3) spans [1,2]x[2,3]x[3,4].
@@ -376,14 +325,7 @@ fn floor_and_step_edge_both_kept() {
         v(-1.0, -1.0, 0.03),
         v(-1.0, 1.0, 0.03),
     ];
-    let tris = vec![
-        [0, 1, 2],
-        [0, 2, 3],
-        [0, 3, 5],
-        [0, 5, 4],
-        [4, 5, 7],
-        [4, 7, 6],
-    ];
+    let tris = vec![[0, 1, 2], [0, 2, 3], [0, 3, 5], [0, 5, 4], [4, 5, 7], [4, 7, 6]];
     let step = TriMesh::from_triangles("step", verts, tris).unwrap();
     let r = 0.1;
     let c = v(0.03, 0.1, 0.095);
@@ -391,15 +333,9 @@ fn floor_and_step_edge_both_kept() {
     assert_eq!(cs.len(), 2, "{cs:?}");
     let e = v(0.0, 0.1, 0.03);
     let n_edge = (c - e).normalize();
-    assert!(
-        (cs[0].normal - n_edge).norm() < 1e-12,
-        "deepest is the edge"
-    );
+    assert!((cs[0].normal - n_edge).norm() < 1e-12, "deepest is the edge");
     assert!((cs[0].overlap - (r - (c - e).norm())).abs() < 1e-12);
-    assert!(
-        n_edge.dot(&(v(0.03, 0.1, 0.0) - e)) < 0.0,
-        "floor point is behind the edge plane"
-    );
+    assert!(n_edge.dot(&(v(0.03, 0.1, 0.0) - e)) < 0.0, "floor point is behind the edge plane");
     assert!((cs[1].normal - Vector3::z()).norm() < 1e-12);
     assert!((cs[1].overlap - (r - 0.095)).abs() < 1e-12);
 }
@@ -412,31 +348,20 @@ fn batch_query_matches_single_and_is_thread_independent() {
     let ball = uv_sphere(32, 0.5);
     let mut s = 99u64;
     let mut rnd = move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
+        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         (s >> 11) as f64 / (1u64 << 53) as f64
     };
     let n = 3000;
-    let centres: Vec<_> = (0..n)
-        .map(|_| v(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5) * 1.6)
-        .collect();
+    let centres: Vec<_> = (0..n).map(|_| v(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5) * 1.6).collect();
     let radii: Vec<_> = (0..n).map(|_| 0.02 + 0.05 * rnd()).collect();
     let mut single = Vec::new();
     for (i, (c, &r)) in centres.iter().zip(&radii).enumerate() {
         single.extend(contacts(&ball, *c, r).into_iter().map(|m| (i as u32, m)));
     }
-    assert!(
-        single.len() > 100,
-        "too few contacts to be a test: {}",
-        single.len()
-    );
+    assert!(single.len() > 100, "too few contacts to be a test: {}", single.len());
     let mut runs = Vec::new();
     for threads in [1, 2, 4] {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         let mut batch = MeshContactBatch::default();
         pool.install(|| {
             batch.query(&ball, &centres, &radii);
@@ -500,9 +425,7 @@ fn skin_lists_match_fresh_queries_on_deforming_mesh() {
     let rest: Vec<_> = ball.vertices().to_vec();
     let mut rnd = uniform_centred(777u64);
     let n = 500;
-    let centres: Vec<_> = (0..n)
-        .map(|_| v(rnd(), rnd(), rnd()).normalize() * (0.53 + 0.02 * rnd()))
-        .collect();
+    let centres: Vec<_> = (0..n).map(|_| v(rnd(), rnd(), rnd()).normalize() * (0.53 + 0.02 * rnd())).collect();
     let radii = vec![0.02; n];
     let skin = 0.005;
     let (mut fresh, mut listed) = (MeshContactBatch::default(), MeshContactBatch::default());
@@ -533,10 +456,7 @@ fn mesh_attached_to_body_moves_with_it() {
     body.orientation = UnitQuaternion::from_euler_angles(0.1, 0.2, 0.3);
     body.velocity = v(0.0, 0.0, -1.7);
     body.set_angular_velocity(v(0.3, -0.2, 0.1));
-    let offset = Isometry3::from_parts(
-        Translation3::new(0.0, 0.0, -0.05),
-        UnitQuaternion::identity(),
-    );
+    let offset = Isometry3::from_parts(Translation3::new(0.0, 0.0, -0.05), UnitQuaternion::identity());
     let mut plate = square();
     plate.attach_to(&body, &offset);
     let n = plate.normal(0);

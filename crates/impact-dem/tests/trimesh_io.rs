@@ -97,11 +97,7 @@ f 2 4 8 6
     assert_eq!(used.len(), 8);
     assert!((m.signed_volume() - 1.0).abs() < 1e-14);
     // A pentagon becomes three triangles.
-    let p = TriMesh::parse_obj(
-        b"v 0 0 0\nv 1 0 0\nv 1.5 1 0\nv 0.5 2 0\nv -0.5 1 0\nf 1 2 3 4 5\n",
-        "p.obj",
-    )
-    .unwrap();
+    let p = TriMesh::parse_obj(b"v 0 0 0\nv 1 0 0\nv 1.5 1 0\nv 0.5 2 0\nv -0.5 1 0\nf 1 2 3 4 5\n", "p.obj").unwrap();
     assert_eq!(p.triangles().len(), 3);
 }
 
@@ -118,53 +114,16 @@ fn bad_inputs_report_file_line_and_problem() {
 
     let e = obj_err("v 0 0 0\nv 1 0 0\nv 1 zz 0\nf 1 2 3\n");
     assert!(matches!(e, MeshError::Syntax { line: 3, .. }), "{e:?}");
-    assert!(
-        e.to_string().starts_with("bad.obj:3:") && e.to_string().contains("zz"),
-        "{e}"
-    );
+    assert!(e.to_string().starts_with("bad.obj:3:") && e.to_string().contains("zz"), "{e}");
 
     let e = obj_err("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 5\n");
-    assert!(
-        matches!(
-            e,
-            MeshError::IndexOutOfRange {
-                line: 4,
-                index: 5,
-                count: 3,
-                ..
-            }
-        ),
-        "{e:?}"
-    );
+    assert!(matches!(e, MeshError::IndexOutOfRange { line: 4, index: 5, count: 3, .. }), "{e:?}");
     let e = obj_err("v 0 0 0\nv 1 0 0\nv 0 1 0\n\nf -4 1 2\n");
-    assert!(
-        matches!(
-            e,
-            MeshError::IndexOutOfRange {
-                line: 5,
-                index: -4,
-                ..
-            }
-        ),
-        "{e:?}"
-    );
+    assert!(matches!(e, MeshError::IndexOutOfRange { line: 5, index: -4, .. }), "{e:?}");
     let e = obj_err("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n");
-    assert!(
-        matches!(
-            e,
-            MeshError::IndexOutOfRange {
-                line: 4,
-                index: 0,
-                ..
-            }
-        ),
-        "{e:?}"
-    );
+    assert!(matches!(e, MeshError::IndexOutOfRange { line: 4, index: 0, .. }), "{e:?}");
     let e = obj_err("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 2\n");
-    assert!(
-        matches!(&e, MeshError::DegenerateFace { location, .. } if location == "5"),
-        "{e:?}"
-    );
+    assert!(matches!(&e, MeshError::DegenerateFace { location, .. } if location == "5"), "{e:?}");
     assert!(e.to_string().starts_with("bad.obj:5: degenerate"), "{e}");
     let e = obj_err("v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n"); // collinear
     assert!(matches!(e, MeshError::DegenerateFace { .. }), "{e:?}");
@@ -197,10 +156,7 @@ fn bad_inputs_report_file_line_and_problem() {
     let e = TriMesh::parse_stl(&bin, "deg.stl").unwrap_err();
     assert!(e.to_string().contains("facet 3"), "{e}");
     let e = TriMesh::read(std::env::temp_dir().join("whatever.ply")).unwrap_err();
-    assert!(matches!(
-        e,
-        MeshError::Io { .. } | MeshError::UnknownFormat { .. }
-    ));
+    assert!(matches!(e, MeshError::Io { .. } | MeshError::UnknownFormat { .. }));
 }
 
 /// Never panic on any byte input: random bytes and random mutations of valid files
@@ -219,8 +175,7 @@ fn garbage_input_never_panics() {
     let seeds: Vec<Vec<u8>> = vec![
         ascii_stl(&v, &t).into_bytes(),
         binary_stl(&v, &t),
-        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf -1 -2/3/4 -3//1\n"
-            .to_vec(),
+        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf -1 -2/3/4 -3//1\n".to_vec(),
     ];
     let mut accepted = 0;
     for iter in 0..6000 {
@@ -243,21 +198,10 @@ fn garbage_input_never_panics() {
             }
             b
         };
-        for m in [
-            TriMesh::parse_stl(&bytes, "g.stl"),
-            TriMesh::parse_obj(&bytes, "g.obj"),
-        ]
-        .into_iter()
-        .flatten()
-        {
+        for m in [TriMesh::parse_stl(&bytes, "g.stl"), TriMesh::parse_obj(&bytes, "g.obj")].into_iter().flatten() {
             accepted += 1;
             assert!(m.vertices().iter().all(|p| p.iter().all(|x| x.is_finite())));
-            assert!(
-                m.triangles()
-                    .iter()
-                    .flatten()
-                    .all(|&i| (i as usize) < m.vertices().len())
-            );
+            assert!(m.triangles().iter().flatten().all(|&i| (i as usize) < m.vertices().len()));
             let _ = m.check_closed();
             let _ = m.mass_properties(1.0);
         }

@@ -13,8 +13,6 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
-
-
 /// Rectangular box a x b x c: V = abc, centroid at the centre, I_xx = m (b^2 + c^2)/12 etc.,
 /// no products of inertia (any mechanics text). Exact up to round-off (1e-12).
 #[test]
@@ -25,13 +23,8 @@ fn box_mass_properties_exact() {
     let m = rho * a * b * c;
     assert!(rel(p.volume, a * b * c) < 1e-12);
     assert!((p.centroid - (o + Vector3::new(a, b, c) / 2.0)).norm() < 1e-12);
-    let expect = Matrix3::from_diagonal(&Vector3::new(b * b + c * c, a * a + c * c, a * a + b * b))
-        * (m / 12.0);
-    assert!(
-        (p.inertia - expect).norm() / expect.norm() < 1e-12,
-        "{}",
-        p.inertia
-    );
+    let expect = Matrix3::from_diagonal(&Vector3::new(b * b + c * c, a * a + c * c, a * a + b * b)) * (m / 12.0);
+    assert!((p.inertia - expect).norm() / expect.norm() < 1e-12, "{}", p.inertia);
 }
 
 /// Right tetrahedron (0, a e1, b e2, c e3): V = abc/6, centroid (a, b, c)/4, and by direct
@@ -41,12 +34,7 @@ fn box_mass_properties_exact() {
 #[test]
 fn tetrahedron_mass_properties_exact() {
     let (a, b, c, rho) = (1.0, 2.0, 3.0, 1000.0);
-    let v = vec![
-        Vector3::zeros(),
-        Vector3::new(a, 0.0, 0.0),
-        Vector3::new(0.0, b, 0.0),
-        Vector3::new(0.0, 0.0, c),
-    ];
+    let v = vec![Vector3::zeros(), Vector3::new(a, 0.0, 0.0), Vector3::new(0.0, b, 0.0), Vector3::new(0.0, 0.0, c)];
     let t = vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
     let mesh = TriMesh::from_triangles("tet", v, t).unwrap();
     let p = mesh.mass_properties(rho).unwrap();
@@ -65,12 +53,7 @@ fn tetrahedron_mass_properties_exact() {
         m * b * c / 80.0,
         3.0 / 80.0 * m * (a * a + b * b),
     );
-    assert!(
-        (p.inertia - expect).norm() / expect.norm() < 1e-12,
-        "{}\n{}",
-        p.inertia,
-        expect
-    );
+    assert!((p.inertia - expect).norm() / expect.norm() < 1e-12, "{}\n{}", p.inertia, expect);
 }
 
 /// Fine UV sphere and a turned, shifted ellipsoid (semi-axes 0.03, 0.02, 0.015 m): volume
@@ -95,30 +78,20 @@ fn sphere_and_ellipsoid_mass_properties_converge() {
         rel(i_ext, i_sphere)
     );
     assert!(e200 < 1.5e-4 && i200 < 3e-4 && p200.centroid.norm() < 1e-12);
-    assert!(
-        (e100 / e200 - 4.0).abs() < 0.2,
-        "volume error ratio {}",
-        e100 / e200
-    );
+    assert!((e100 / e200 - 4.0).abs() < 0.2, "volume error ratio {}", e100 / e200);
     assert!(rel(v_ext, v_sphere) < 1e-6 && rel(i_ext, i_sphere) < 1e-6);
 
     let (a, b, c) = (0.03, 0.02, 0.015);
     let rot = UnitQuaternion::from_euler_angles(0.4, -1.1, 0.7);
     let shift = Vector3::new(0.5, 0.2, -0.1);
-    let mesh = uv_sphere(200, |x| {
-        rot * Vector3::new(a * x.x, b * x.y, c * x.z) + shift
-    });
+    let mesh = uv_sphere(200, |x| rot * Vector3::new(a * x.x, b * x.y, c * x.z) + shift);
     let p = mesh.mass_properties(rho).unwrap();
     let v = 4.0 / 3.0 * PI * a * b * c;
     let m = rho * v;
     assert!(rel(p.volume, v) < 1.5e-4);
     assert!((p.centroid - shift).norm() < 1e-12);
     let pr = principal_inertia(&p.inertia).unwrap();
-    let expect = [
-        m * (b * b + c * c) / 5.0,
-        m * (a * a + c * c) / 5.0,
-        m * (a * a + b * b) / 5.0,
-    ];
+    let expect = [m * (b * b + c * c) / 5.0, m * (a * a + c * c) / 5.0, m * (a * a + b * b) / 5.0];
     // Ascending: the axis with semi-axis a has the largest moment.
     let expect = Vector3::new(expect[0], expect[1], expect[2]);
     let mut sorted = [expect[0], expect[1], expect[2]];
@@ -143,10 +116,7 @@ fn topology_errors_name_the_edge() {
     let open = TriMesh::from_triangles("open", v.clone(), t).unwrap();
     let e = open.check_closed().unwrap_err();
     assert!(matches!(e, TopologyError::OpenEdge { .. }), "{e:?}");
-    assert!(matches!(
-        open.mass_properties(1.0),
-        Err(MeshError::Topology { .. })
-    ));
+    assert!(matches!(open.mass_properties(1.0), Err(MeshError::Topology { .. })));
 
     let mut t = good.triangles().to_vec();
     t[5].swap(0, 1);
@@ -154,41 +124,26 @@ fn topology_errors_name_the_edge() {
     match flipped.check_closed().unwrap_err() {
         TopologyError::InconsistentOrientation { a, b, t1, t2, .. } => {
             let tri = flipped.triangles()[5];
-            assert!(
-                tri.contains(&a) && tri.contains(&b),
-                "edge {a}-{b} not on triangle 5"
-            );
+            assert!(tri.contains(&a) && tri.contains(&b), "edge {a}-{b} not on triangle 5");
             assert!(t1 == 5 || t2 == 5);
         }
         e => panic!("expected orientation error, got {e:?}"),
     }
 
-    let inside_out: Vec<[u32; 3]> = good
-        .triangles()
-        .iter()
-        .map(|t| [t[0], t[2], t[1]])
-        .collect();
+    let inside_out: Vec<[u32; 3]> = good.triangles().iter().map(|t| [t[0], t[2], t[1]]).collect();
     let io = TriMesh::from_triangles("inside-out", v.clone(), inside_out).unwrap();
-    assert!(matches!(
-        io.mass_properties(1.0),
-        Err(MeshError::NonPositiveVolume { .. })
-    ));
+    assert!(matches!(io.mass_properties(1.0), Err(MeshError::NonPositiveVolume { .. })));
 
     let mut t = good.triangles().to_vec();
     t.push([0, 2, 3]);
     let nm = TriMesh::from_triangles("nm", v, t).unwrap();
-    assert!(matches!(
-        nm.check_closed(),
-        Err(TopologyError::NonManifoldEdge { count: 3, .. })
-    ));
+    assert!(matches!(nm.check_closed(), Err(TopologyError::NonManifoldEdge { count: 3, .. })));
 }
 
 fn rock_path() -> Option<std::path::PathBuf> {
     let base = std::env::var("IMPACT_SHARED_DIR")
         .map(std::path::PathBuf::from)
-        .unwrap_or_else(|_| {
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared")
-        });
+        .unwrap_or_else(|_| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
     let p = base.join("fixtures/meshes/rock1.obj");
     p.exists().then_some(p)
 }
@@ -217,10 +172,7 @@ fn rock_fixture_is_closed_with_positive_volume() {
             a.dot(&b.cross(&c)) / 6.0
         })
         .sum();
-    println!(
-        "rock1 volume {} (tet sum {tet_sum}), centroid {:?}",
-        p.volume, p.centroid
-    );
+    println!("rock1 volume {} (tet sum {tet_sum}), centroid {:?}", p.volume, p.centroid);
     assert!(p.volume > 0.0);
     assert!(rel(p.volume, tet_sum) < 1e-12);
     assert!(rel(p.volume, 0.456) < 0.01);
@@ -230,17 +182,12 @@ fn rock_fixture_is_closed_with_positive_volume() {
     mesh.scale(0.05);
     assert!(rel(mesh.signed_volume(), tet_sum * 0.05f64.powi(3)) < 1e-12);
     let ps = mesh.mass_properties(2650.0).unwrap();
-    assert!(
-        (ps.inertia - p.inertia * 0.05f64.powi(5)).norm()
-            < 1e-12 * p.inertia.norm() * 0.05f64.powi(5)
-    );
+    assert!((ps.inertia - p.inertia * 0.05f64.powi(5)).norm() < 1e-12 * p.inertia.norm() * 0.05f64.powi(5));
     // A grain template: member spheres inside, mass properties from the mesh (the path the
     // ballast grains take). Its body carries exactly the mesh's mass and principal moments.
     let centres = [ps.centroid, ps.centroid + Vector3::new(0.01, 0.0, 0.0)];
     let template = ClumpTemplate::with_properties(&centres, &[0.008, 0.006], ps).unwrap();
-    let body = template
-        .body(Vector3::new(0.0, 0.0, 0.1), UnitQuaternion::identity())
-        .unwrap();
+    let body = template.body(Vector3::new(0.0, 0.0, 0.1), UnitQuaternion::identity()).unwrap();
     assert!(rel(body.mass(), 2650.0 * tet_sum * 0.05f64.powi(3)) < 1e-12);
     let pr = principal_inertia(&ps.inertia).unwrap();
     assert_eq!(body.principal_inertia(), pr.moments);

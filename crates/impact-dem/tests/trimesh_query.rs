@@ -30,10 +30,7 @@ fn brute_distance(m: &TriMesh, p: &Vector3<f64>) -> f64 {
 #[test]
 fn winding_number_inside_outside_box() {
     let mut m = unit_box();
-    m.pose = Isometry3::from_parts(
-        v(1.0, -2.0, 0.5).into(),
-        UnitQuaternion::from_euler_angles(0.3, 0.2, 0.1),
-    );
+    m.pose = Isometry3::from_parts(v(1.0, -2.0, 0.5).into(), UnitQuaternion::from_euler_angles(0.3, 0.2, 0.1));
     let mut rnd = lcg(3);
     for _ in 0..500 {
         let local = v(rnd(), rnd(), rnd()) * 3.0 - v(1.0, 1.0, 1.0);
@@ -56,14 +53,9 @@ fn nearest_point_matches_brute_force() {
     let n = m.nearest_point(&v(0.5, 0.5, 2.0), &mut s).unwrap();
     assert!((n.point - v(0.5, 0.5, 1.0)).norm() < 1e-15 && (n.distance - 1.0).abs() < 1e-15);
     let n = m.nearest_point(&v(2.0, 2.0, 2.0), &mut s).unwrap();
-    assert!(
-        (n.point - v(1.0, 1.0, 1.0)).norm() < 1e-15 && (n.distance - 3f64.sqrt()).abs() < 1e-15
-    );
+    assert!((n.point - v(1.0, 1.0, 1.0)).norm() < 1e-15 && (n.distance - 3f64.sqrt()).abs() < 1e-15);
     assert!(m.nearest_point(&v(f64::NAN, 0.0, 0.0), &mut s).is_none());
-    m.pose = Isometry3::from_parts(
-        v(0.2, 0.1, -0.3).into(),
-        UnitQuaternion::from_euler_angles(-0.4, 0.9, 0.2),
-    );
+    m.pose = Isometry3::from_parts(v(0.2, 0.1, -0.3).into(), UnitQuaternion::from_euler_angles(-0.4, 0.9, 0.2));
     let mut rnd = lcg(11);
     for _ in 0..300 {
         let p = v(rnd(), rnd(), rnd()) * 4.0 - v(2.0, 2.0, 2.0);
@@ -80,9 +72,7 @@ fn nearest_point_matches_brute_force() {
 fn rock_fixture_point_queries() {
     let base = std::env::var("IMPACT_SHARED_DIR")
         .map(std::path::PathBuf::from)
-        .unwrap_or_else(|_| {
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared")
-        });
+        .unwrap_or_else(|_| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
     let path = base.join("fixtures/meshes/rock1.obj");
     if !path.exists() {
         eprintln!("SKIP: {} not found (set IMPACT_SHARED_DIR)", path.display());
@@ -100,14 +90,8 @@ fn rock_fixture_point_queries() {
         let n = rock.nearest_point(&p, &mut s).unwrap();
         assert!((n.distance - brute_distance(&rock, &p)).abs() < 1e-14);
         let w = rock.winding_number(&p);
-        assert!(
-            w.abs() < 1e-9 || (w - 1.0).abs() < 1e-9,
-            "winding {w} at {p}"
-        );
+        assert!(w.abs() < 1e-9 || (w - 1.0).abs() < 1e-9, "winding {w} at {p}");
         inside += rock.contains(&p) as usize;
     }
-    assert!(
-        inside > 20 && inside < 380,
-        "sample should straddle the surface: {inside}"
-    );
+    assert!(inside > 20 && inside < 380, "sample should straddle the surface: {inside}");
 }

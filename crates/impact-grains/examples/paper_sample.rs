@@ -27,13 +27,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         })
         .collect::<Result<Vec<_>, Box<dyn std::error::Error>>>()?;
     // Table 2: kn 0.52e8 N/m, ks 0.26e8 N/m, friction 0.85; local damping 0.7; G_s 2.7.
-    let ballast = Material { density: 2700.0, kn: 0.52e8, ks: 0.26e8, friction: 0.85, local_damping: 0.7, ..Material::default() };
+    let ballast =
+        Material { density: 2700.0, kn: 0.52e8, ks: 0.26e8, friction: 0.85, local_damping: 0.7, ..Material::default() };
     let env_f64 = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f64>().ok());
     let ballast = match env_f64("KN") {
         Some(kn) => Material { kn, ks: 0.5 * kn, ..ballast },
         None => ballast,
     };
-    let ballast = Material { rolling_friction: env_f64("ROLLING").unwrap_or(0.0), rolling_damping: env_f64("ROLLING_DAMPING").unwrap_or(0.0), ..ballast };
+    let ballast = Material {
+        rolling_friction: env_f64("ROLLING").unwrap_or(0.0),
+        rolling_damping: env_f64("ROLLING_DAMPING").unwrap_or(0.0),
+        ..ballast
+    };
     let seed = env_f64("SEED").map_or(2758, |s| s as u64);
     let mut spec = SampleSpec::new(radius, height, 0.74, ballast, seed);
     spec.max_steps = 3_000_000;

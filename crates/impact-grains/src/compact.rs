@@ -198,7 +198,10 @@ impl SampleSpec {
         if self.ramp_steps < RAMP_PIECES {
             return Err(GrainError::Invalid {
                 what: "stiffness ramp",
-                message: format!("ramp_steps must be at least {RAMP_PIECES} (one step a factor), got {}", self.ramp_steps),
+                message: format!(
+                    "ramp_steps must be at least {RAMP_PIECES} (one step a factor), got {}",
+                    self.ramp_steps
+                ),
             });
         }
         if !(self.compaction_friction.is_finite() && self.compaction_friction >= 0.0) {
@@ -323,16 +326,11 @@ pub fn draw_grains(
         )));
     }
     if templates.is_empty() {
-        return Err(GrainError::Invalid {
-            what: "sample",
-            message: "needs at least one grain template".into(),
-        });
+        return Err(GrainError::Invalid { what: "sample", message: "needs at least one grain template".into() });
     }
     // Sieve intervals with a positive share: (lower size, upper size, share).
-    let bins: Vec<(f64, f64, f64)> = (1..s.len())
-        .filter(|&k| p[k] > p[k - 1])
-        .map(|k| (s[k - 1], s[k], (p[k] - p[k - 1]) / 100.0))
-        .collect();
+    let bins: Vec<(f64, f64, f64)> =
+        (1..s.len()).filter(|&k| p[k] > p[k - 1]).map(|k| (s[k - 1], s[k], (p[k] - p[k - 1]) / 100.0)).collect();
     let mut mass = vec![0.0; bins.len()];
     let mut total = 0.0;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -524,7 +522,13 @@ impl<'a> Compaction<'a> {
             lowest_friction: spec.material.friction,
             columns: Vec::new(),
             scales,
-            calm_energy: 1e-3 * solid_volume * spec.material.density * spec.gravity * solid_volume * (1.0 + spec.void_ratio) / area,
+            calm_energy: 1e-3
+                * solid_volume
+                * spec.material.density
+                * spec.gravity
+                * solid_volume
+                * (1.0 + spec.void_ratio)
+                / area,
         })
     }
 
@@ -786,7 +790,8 @@ impl<'a> Compaction<'a> {
         self.steps.release += self.used - before;
         // To the final ratio already: at a scaled stiffness the steps are longer, and the
         // stiffness ramp then starts from a pack at rest.
-        self.steps.release += self.solve(self.spec.ratio, self.spec.stage_steps, false, "rest after lifting the platen")?;
+        self.steps.release +=
+            self.solve(self.spec.ratio, self.spec.stage_steps, false, "rest after lifting the platen")?;
         Ok(())
     }
 
@@ -808,7 +813,8 @@ impl<'a> Compaction<'a> {
         }
         self.world.set_gravity(Vec3::new(0.0, 0.0, -g));
         self.trace("shaken", 0, self.world.unbalanced_ratio());
-        self.steps.shake = self.used - before + self.solve(self.spec.ratio, self.spec.stage_steps, false, "rest after shaking")?;
+        self.steps.shake =
+            self.used - before + self.solve(self.spec.ratio, self.spec.stage_steps, false, "rest after shaking")?;
         Ok(())
     }
 
@@ -949,7 +955,12 @@ fn density_scales(clumps: &[ClumpTemplate], kn: f64, ks: f64, largest: f64) -> V
 /// of side `cell` [m]; in each column the highest top of the spheres (centre, radius [m]) whose
 /// centres fall in it counts; the height is the mean over the columns that hold a sphere. One
 /// grain rolling up moves it by one column's share, not by its whole rise.
-pub fn surface_height(spheres: impl Iterator<Item = (Vec3, f64)>, radius: f64, cell: f64, scratch: &mut Vec<f64>) -> f64 {
+pub fn surface_height(
+    spheres: impl Iterator<Item = (Vec3, f64)>,
+    radius: f64,
+    cell: f64,
+    scratch: &mut Vec<f64>,
+) -> f64 {
     let n = ((2.0 * radius / cell).ceil() as usize).max(1);
     scratch.clear();
     scratch.resize(n * n, f64::NEG_INFINITY);
@@ -958,19 +969,11 @@ pub fn surface_height(spheres: impl Iterator<Item = (Vec3, f64)>, radius: f64, c
         let k = index(c.y) * n + index(c.x);
         scratch[k] = scratch[k].max(c.z + r);
     }
-    let (sum, count) = scratch
-        .iter()
-        .filter(|h| h.is_finite())
-        .fold((0.0, 0usize), |(s, k), h| (s + h, k + 1));
+    let (sum, count) = scratch.iter().filter(|h| h.is_finite()).fold((0.0, 0usize), |(s, k), h| (s + h, k + 1));
     if count == 0 { 0.0 } else { sum / count as f64 }
 }
 
 /// Height of the highest sphere top in `world` [m].
 fn top_of(world: &World) -> f64 {
-    world
-        .positions()
-        .iter()
-        .zip(world.radii())
-        .map(|(c, r)| c.z + r)
-        .fold(0.0, f64::max)
+    world.positions().iter().zip(world.radii()).map(|(c, r)| c.z + r).fold(0.0, f64::max)
 }

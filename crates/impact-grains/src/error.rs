@@ -46,9 +46,6 @@ pub(crate) fn positive(what: &'static str, value: f64) -> Result<(), GrainError>
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(GrainError::Invalid {
-            what,
-            message: format!("must be finite and positive, got {value}"),
-        })
+        Err(GrainError::Invalid { what, message: format!("must be finite and positive, got {value}") })
     }
 }

@@ -41,21 +41,13 @@ pub struct FillParams {
 impl FillParams {
     /// `max_spheres` spheres, minimum radius `min_radius` [m], overlap 0.5, 64 voxels.
     pub fn new(max_spheres: usize, min_radius: f64) -> FillParams {
-        FillParams {
-            max_spheres,
-            min_radius,
-            overlap: 0.5,
-            resolution: 64,
-        }
+        FillParams { max_spheres, min_radius, overlap: 0.5, resolution: 64 }
     }
 
     fn validate(&self) -> Result<(), GrainError> {
         positive("minimum radius", self.min_radius)?;
         if self.max_spheres == 0 {
-            return Err(GrainError::Invalid {
-                what: "number of spheres",
-                message: "must be at least 1".into(),
-            });
+            return Err(GrainError::Invalid { what: "number of spheres", message: "must be at least 1".into() });
         }
         if !(self.overlap.is_finite() && (0.0..1.0).contains(&self.overlap)) {
             return Err(GrainError::Invalid {
@@ -117,11 +109,7 @@ pub fn fill_mesh(mesh: &TriMesh, params: &FillParams) -> Result<SphereFill, Grai
     let inside = grid.inside(mesh);
     let mut allowed = grid.surface_distance(mesh, &inside);
     let mut scratch = MeshQueryScratch::default();
-    let mut fill = SphereFill {
-        centres: Vec::new(),
-        radii: Vec::new(),
-        voxel_size: grid.h,
-    };
+    let mut fill = SphereFill { centres: Vec::new(), radii: Vec::new(), voxel_size: grid.h };
     while fill.centres.len() < params.max_spheres {
         let mut best = (usize::MAX, f64::NEG_INFINITY);
         for (i, &a) in allowed.iter().enumerate() {
@@ -132,37 +120,23 @@ pub fn fill_mesh(mesh: &TriMesh, params: &FillParams) -> Result<SphereFill, Grai
         if best.0 == usize::MAX || best.1 < params.min_radius {
             break;
         }
-        let (c, r) = refine(
-            mesh,
-            &fill,
-            params.overlap,
-            grid.centre(best.0),
-            best.1,
-            grid.h,
-            &mut scratch,
-        );
+        let (c, r) = refine(mesh, &fill, params.overlap, grid.centre(best.0), best.1, grid.h, &mut scratch);
         let shrunk = (1.0 - params.overlap) * r;
-        allowed
-            .par_chunks_mut(grid.n[0])
-            .enumerate()
-            .for_each(|(row, chunk)| {
-                for (ix, a) in chunk.iter_mut().enumerate() {
-                    if *a > f64::NEG_INFINITY {
-                        let p = grid.centre(row * grid.n[0] + ix);
-                        *a = a.min((p - c).norm() - shrunk);
-                    }
+        allowed.par_chunks_mut(grid.n[0]).enumerate().for_each(|(row, chunk)| {
+            for (ix, a) in chunk.iter_mut().enumerate() {
+                if *a > f64::NEG_INFINITY {
+                    let p = grid.centre(row * grid.n[0] + ix);
+                    *a = a.min((p - c).norm() - shrunk);
                 }
-            });
+            }
+        });
         fill.centres.push(c);
         fill.radii.push(r);
     }
     if fill.centres.is_empty() {
         return Err(GrainError::Fill {
             mesh: mesh.name().into(),
-            message: format!(
-                "no sphere of radius >= {} m fits (voxel size {} m)",
-                params.min_radius, grid.h
-            ),
+            message: format!("no sphere of radius >= {} m fits (voxel size {} m)", params.min_radius, grid.h),
         });
     }
     Ok(fill)
@@ -200,11 +174,7 @@ fn refine(
             if d == 13 {
                 continue; // the centre itself
             }
-            let dir = Vector3::new(
-                (d % 3) as f64 - 1.0,
-                ((d / 3) % 3) as f64 - 1.0,
-                (d / 9) as f64 - 1.0,
-            );
+            let dir = Vector3::new((d % 3) as f64 - 1.0, ((d / 3) % 3) as f64 - 1.0, (d / 9) as f64 - 1.0);
             let q = c + dir * step;
             let a = allowed(&q);
             if a > r && mesh.contains(&q) {
@@ -220,11 +190,7 @@ fn refine(
 }
 
 /// Compare the union of `fill`'s spheres with `mesh` (closed) on a `grid` quadrature.
-pub fn fill_quality(
-    mesh: &TriMesh,
-    fill: &SphereFill,
-    grid: UnionGrid,
-) -> Result<FillQuality, GrainError> {
+pub fn fill_quality(mesh: &TriMesh, fill: &SphereFill, grid: UnionGrid) -> Result<FillQuality, GrainError> {
     let m = mesh.mass_properties(1.0)?;
     let u = union_of_spheres_properties(&fill.centres, &fill.radii, 1.0, grid)?;
     let (pm, pu) = (m.principal()?.moments, u.principal()?.moments);
@@ -253,11 +219,7 @@ impl VoxelGrid {
         let n = [0, 1, 2].map(|k| ((ext[k] / h).ceil() as usize).max(1));
         // Centre the grid on the box so that both sides get the same margin.
         let span = Vector3::new(n[0] as f64, n[1] as f64, n[2] as f64) * h;
-        VoxelGrid {
-            lo: lo - (span - ext) * 0.5,
-            h,
-            n,
-        }
+        VoxelGrid { lo: lo - (span - ext) * 0.5, h, n }
     }
 
     fn len(&self) -> usize {
@@ -278,9 +240,7 @@ impl VoxelGrid {
         // that sits on a voxel-centre line (cube faces, symmetric meshes).
         let nudge = Vector3::new(1.41421356e-9, 1.73205081e-9, 0.0) * self.h;
         let mut crossings: Vec<Vec<(f64, i32)>> = vec![Vec::new(); nx * ny];
-        let world: Vec<Vector3<f64>> = (0..mesh.vertices().len())
-            .map(|i| mesh.world_vertex(i))
-            .collect();
+        let world: Vec<Vector3<f64>> = (0..mesh.vertices().len()).map(|i| mesh.world_vertex(i)).collect();
         for t in mesh.triangles() {
             let [a, b, c] = t.map(|i| world[i as usize]);
             let nz_t = (b - a).cross(&(c - a)).z;
@@ -299,9 +259,7 @@ impl VoxelGrid {
             }
             for iy in y0..=y1 as usize {
                 for ix in x0..=x1 as usize {
-                    let p = self.lo
-                        + Vector3::new(ix as f64 + 0.5, iy as f64 + 0.5, 0.0) * self.h
-                        + nudge;
+                    let p = self.lo + Vector3::new(ix as f64 + 0.5, iy as f64 + 0.5, 0.0) * self.h + nudge;
                     if let Some(z) = column_hit(&p, &a, &b, &c, nz_t) {
                         // Entering (normal down) counts +1, leaving -1.
                         crossings[iy * nx + ix].push((z, if nz_t < 0.0 { 1 } else { -1 }));
@@ -331,39 +289,25 @@ impl VoxelGrid {
     fn surface_distance(&self, mesh: &TriMesh, inside: &[bool]) -> Vec<f64> {
         let mut out = vec![f64::NEG_INFINITY; self.len()];
         let nx = self.n[0];
-        out.par_chunks_mut(nx).enumerate().for_each_init(
-            MeshQueryScratch::default,
-            |scratch, (row, chunk)| {
-                for (ix, d) in chunk.iter_mut().enumerate() {
-                    let i = row * nx + ix;
-                    if inside[i] {
-                        if let Some(np) = mesh.nearest_point(&self.centre(i), scratch) {
-                            *d = np.distance;
-                        }
+        out.par_chunks_mut(nx).enumerate().for_each_init(MeshQueryScratch::default, |scratch, (row, chunk)| {
+            for (ix, d) in chunk.iter_mut().enumerate() {
+                let i = row * nx + ix;
+                if inside[i] {
+                    if let Some(np) = mesh.nearest_point(&self.centre(i), scratch) {
+                        *d = np.distance;
                     }
                 }
-            },
-        );
+            }
+        });
         out
     }
 }
 
 /// Height `z` where the vertical line through `p` (x, y) crosses triangle abc, if it does.
-fn column_hit(
-    p: &Vector3<f64>,
-    a: &Vector3<f64>,
-    b: &Vector3<f64>,
-    c: &Vector3<f64>,
-    nz: f64,
-) -> Option<f64> {
-    let edge =
-        |u: &Vector3<f64>, v: &Vector3<f64>| (v.x - u.x) * (p.y - u.y) - (v.y - u.y) * (p.x - u.x);
+fn column_hit(p: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>, c: &Vector3<f64>, nz: f64) -> Option<f64> {
+    let edge = |u: &Vector3<f64>, v: &Vector3<f64>| (v.x - u.x) * (p.y - u.y) - (v.y - u.y) * (p.x - u.x);
     let (w0, w1, w2) = (edge(b, c), edge(c, a), edge(a, b));
-    let inside = if nz > 0.0 {
-        w0 >= 0.0 && w1 >= 0.0 && w2 >= 0.0
-    } else {
-        w0 <= 0.0 && w1 <= 0.0 && w2 <= 0.0
-    };
+    let inside = if nz > 0.0 { w0 >= 0.0 && w1 >= 0.0 && w2 >= 0.0 } else { w0 <= 0.0 && w1 <= 0.0 && w2 <= 0.0 };
     if !inside {
         return None;
     }

@@ -26,29 +26,18 @@ impl SieveTable {
     /// values outside 0-100, or a curve that decreases with size (naming the row).
     pub fn new(sizes: &[f64], passing: &[f64]) -> Result<SieveTable, GrainError> {
         if sizes.len() != passing.len() {
-            return Err(GrainError::Sieve(format!(
-                "{} sizes but {} percentages",
-                sizes.len(),
-                passing.len()
-            )));
+            return Err(GrainError::Sieve(format!("{} sizes but {} percentages", sizes.len(), passing.len())));
         }
         if sizes.len() < 2 {
             return Err(GrainError::Sieve("need at least two sieves".into()));
         }
-        let mut rows: Vec<(f64, f64)> =
-            sizes.iter().copied().zip(passing.iter().copied()).collect();
+        let mut rows: Vec<(f64, f64)> = sizes.iter().copied().zip(passing.iter().copied()).collect();
         for (i, &(s, p)) in rows.iter().enumerate() {
             if !(s.is_finite() && s > 0.0) {
-                return Err(GrainError::Sieve(format!(
-                    "row {}: size {s} m is not positive",
-                    i + 1
-                )));
+                return Err(GrainError::Sieve(format!("row {}: size {s} m is not positive", i + 1)));
             }
             if !(p.is_finite() && (0.0..=100.0).contains(&p)) {
-                return Err(GrainError::Sieve(format!(
-                    "row {}: {p} % passing is outside 0-100",
-                    i + 1
-                )));
+                return Err(GrainError::Sieve(format!("row {}: {p} % passing is outside 0-100", i + 1)));
             }
         }
         rows.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -63,10 +52,7 @@ impl SieveTable {
                 )));
             }
         }
-        Ok(SieveTable {
-            sizes: rows.iter().map(|r| r.0).collect(),
-            passing: rows.iter().map(|r| r.1).collect(),
-        })
+        Ok(SieveTable { sizes: rows.iter().map(|r| r.0).collect(), passing: rows.iter().map(|r| r.1).collect() })
     }
 
     /// Sieve sizes, ascending [m].
@@ -99,11 +85,7 @@ impl SieveTable {
         let (s, p) = (&self.sizes, &self.passing);
         let k = p.partition_point(|&x| x < percent).clamp(1, p.len() - 1);
         let span = p[k] - p[k - 1];
-        let t = if span > 0.0 {
-            (percent - p[k - 1]) / span
-        } else {
-            1.0
-        };
+        let t = if span > 0.0 { (percent - p[k - 1]) / span } else { 1.0 };
         s[k - 1] * (t * (s[k] / s[k - 1]).ln()).exp()
     }
 }
@@ -145,12 +127,7 @@ pub const AS_2758_7: [(f64, f64, f64); 8] = [
 
 impl Envelope {
     /// An envelope from sieve sizes [m] and lower/upper percent passing [%].
-    pub fn new(
-        name: &str,
-        sizes: &[f64],
-        lower: &[f64],
-        upper: &[f64],
-    ) -> Result<Envelope, GrainError> {
+    pub fn new(name: &str, sizes: &[f64], lower: &[f64], upper: &[f64]) -> Result<Envelope, GrainError> {
         let lo = SieveTable::new(sizes, lower)?;
         let hi = SieveTable::new(sizes, upper)?;
         for (i, (a, b)) in lo.passing.iter().zip(&hi.passing).enumerate() {
@@ -161,11 +138,7 @@ impl Envelope {
                 )));
             }
         }
-        Ok(Envelope {
-            name: name.into(),
-            lower: lo,
-            upper: hi,
-        })
+        Ok(Envelope { name: name.into(), lower: lo, upper: hi })
     }
 
     /// The AS 2758.7 railway-ballast envelope ([`AS_2758_7`]).
@@ -179,11 +152,8 @@ impl Envelope {
     /// An envelope by name: `as2758.7`, `as2758` (any case; spaces, dots, dashes and
     /// underscores ignored). None for an unknown name.
     pub fn by_name(name: &str) -> Option<Envelope> {
-        let key: String = name
-            .chars()
-            .filter(|c| !matches!(c, ' ' | '.' | '-' | '_'))
-            .flat_map(char::to_lowercase)
-            .collect();
+        let key: String =
+            name.chars().filter(|c| !matches!(c, ' ' | '.' | '-' | '_')).flat_map(char::to_lowercase).collect();
         matches!(key.as_str(), "as27587" | "as2758").then(Envelope::as2758_7)
     }
 
@@ -220,12 +190,7 @@ impl Envelope {
             .sizes()
             .iter()
             .zip(self.lower().iter().zip(self.upper()))
-            .map(|(&s, (&lo, &hi))| SieveCheck {
-                size: s,
-                achieved: achieved.passing_at(s),
-                lower: lo,
-                upper: hi,
-            })
+            .map(|(&s, (&lo, &hi))| SieveCheck { size: s, achieved: achieved.passing_at(s), lower: lo, upper: hi })
             .collect();
         EnvelopeCheck { rows }
     }
@@ -297,11 +262,7 @@ pub fn sample_sizes(curve: &SieveTable, count: usize, seed: u64) -> Result<Vec<f
 
 /// Percent passing by mass at each of `sieves` [m] for grains of `sizes` [m] and `masses`
 /// [kg]: a grain passes a sieve when its size is at most the aperture.
-pub fn percent_passing(
-    sizes: &[f64],
-    masses: &[f64],
-    sieves: &[f64],
-) -> Result<SieveTable, GrainError> {
+pub fn percent_passing(sizes: &[f64], masses: &[f64], sieves: &[f64]) -> Result<SieveTable, GrainError> {
     if sizes.len() != masses.len() || sizes.is_empty() {
         return Err(GrainError::Sieve(format!(
             "{} sizes and {} masses (need equal, non-zero counts)",
@@ -310,20 +271,13 @@ pub fn percent_passing(
         )));
     }
     if let Some(m) = masses.iter().find(|m| !(m.is_finite() && **m > 0.0)) {
-        return Err(GrainError::Sieve(format!(
-            "grain mass {m} kg is not positive"
-        )));
+        return Err(GrainError::Sieve(format!("grain mass {m} kg is not positive")));
     }
     let total: f64 = masses.iter().sum();
     let passing: Vec<f64> = sieves
         .iter()
         .map(|&s| {
-            let m: f64 = sizes
-                .iter()
-                .zip(masses)
-                .filter(|(d, _)| **d <= s)
-                .map(|(_, m)| m)
-                .sum();
+            let m: f64 = sizes.iter().zip(masses).filter(|(d, _)| **d <= s).map(|(_, m)| m).sum();
             // `+ 0.0`: an empty f64 sum is -0.0.
             (100.0 * (m + 0.0) / total).min(100.0)
         })

@@ -17,12 +17,7 @@ impl Face {
     fn new(p: &[Vector3<f64>], v: [usize; 3]) -> Face {
         let n = (p[v[1]] - p[v[0]]).cross(&(p[v[2]] - p[v[0]]));
         let normal = n.try_normalize(0.0).unwrap_or_else(Vector3::zeros);
-        Face {
-            v,
-            normal,
-            offset: normal.dot(&p[v[0]]),
-            alive: true,
-        }
+        Face { v, normal, offset: normal.dot(&p[v[0]]), alive: true }
     }
     fn height(&self, q: &Vector3<f64>) -> f64 {
         self.normal.dot(q) - self.offset
@@ -43,13 +38,10 @@ pub fn convex_hull(points: &[Vector3<f64>]) -> Result<HullMesh, GrainError> {
     if points.iter().any(|p| !p.iter().all(|x| x.is_finite())) {
         return Err(GrainError::Hull("a point is not finite".into()));
     }
-    let (lo, hi) = points.iter().fold(
-        (
-            Vector3::repeat(f64::INFINITY),
-            Vector3::repeat(f64::NEG_INFINITY),
-        ),
-        |(lo, hi), p| (lo.inf(p), hi.sup(p)),
-    );
+    let (lo, hi) =
+        points.iter().fold((Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY)), |(lo, hi), p| {
+            (lo.inf(p), hi.sup(p))
+        });
     let scale = (hi - lo).max();
     let eps = 1e-10 * scale;
     let seed = initial_tetrahedron(points, eps)?;

@@ -120,16 +120,10 @@ pub fn pack_cylinder(
     params: &PackingParams,
 ) -> Result<Packing, GrainError> {
     if templates.is_empty() {
-        return Err(GrainError::Invalid {
-            what: "packing",
-            message: "needs at least one template".into(),
-        });
+        return Err(GrainError::Invalid { what: "packing", message: "needs at least one template".into() });
     }
     let mut rng = ChaCha8Rng::seed_from_u64(params.seed ^ 0x5eed_7e3a_u64);
-    let grains: Vec<(usize, f64)> = sizes
-        .iter()
-        .map(|&s| (rng.random_range(0..templates.len()), s))
-        .collect();
+    let grains: Vec<(usize, f64)> = sizes.iter().map(|&s| (rng.random_range(0..templates.len()), s)).collect();
     pack_grains(templates, &grains, params)
 }
 
@@ -165,29 +159,16 @@ pub fn pack_grains(
         .fold(0.0, f64::max);
     let mut columns = ColumnGrid::new(params.radius, 2.0 * r_max);
     let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
-    let mut out = Packing {
-        grains: Vec::new(),
-        unplaced: 0,
-        solid_volume: 0.0,
-        bed_height: 0.0,
-        void_ratio: f64::INFINITY,
-    };
+    let mut out =
+        Packing { grains: Vec::new(), unplaced: 0, solid_volume: 0.0, bed_height: 0.0, void_ratio: f64::INFINITY };
     let mut members: Vec<(Vector3<f64>, f64)> = Vec::new();
     for (g, &(k, size)) in grains.iter().enumerate() {
         let t = &templates[k];
         let scale = size / t.sieve_size;
         let q = random_rotation(&mut rng);
         members.clear();
-        members.extend(
-            t.centres
-                .iter()
-                .zip(&t.radii)
-                .map(|(c, r)| (q * (c * scale), r * scale)),
-        );
-        let reach = members
-            .iter()
-            .map(|(o, r)| (o.x * o.x + o.y * o.y).sqrt() + r)
-            .fold(0.0, f64::max);
+        members.extend(t.centres.iter().zip(&t.radii).map(|(c, r)| (q * (c * scale), r * scale)));
+        let reach = members.iter().map(|(o, r)| (o.x * o.x + o.y * o.y).sqrt() + r).fold(0.0, f64::max);
         let mut best: Option<(f64, Vector3<f64>)> = None;
         for _ in 0..params.candidates {
             // Uniform point of the disc the grain fits in (rejection from the square).
@@ -196,10 +177,7 @@ pub fn pack_grains(
                 break;
             }
             let (x, y) = loop {
-                let (x, y) = (
-                    lim * (2.0 * rng.random::<f64>() - 1.0),
-                    lim * (2.0 * rng.random::<f64>() - 1.0),
-                );
+                let (x, y) = (lim * (2.0 * rng.random::<f64>() - 1.0), lim * (2.0 * rng.random::<f64>() - 1.0));
                 if x * x + y * y <= lim * lim {
                     break (x, y);
                 }
@@ -215,10 +193,7 @@ pub fn pack_grains(
                 message: format!("grain {g} ({size} m) is wider than the cylinder"),
             });
         };
-        let top = members
-            .iter()
-            .map(|(o, r)| position.z + o.z + r)
-            .fold(f64::NEG_INFINITY, f64::max);
+        let top = members.iter().map(|(o, r)| position.z + o.z + r).fold(f64::NEG_INFINITY, f64::max);
         if top > params.height {
             out.unplaced = grains.len() - g;
             break;
@@ -228,13 +203,7 @@ pub fn pack_grains(
         }
         out.bed_height = out.bed_height.max(top);
         out.solid_volume += t.volume * scale * scale * scale;
-        out.grains.push(GrainPlacement {
-            template: k,
-            position,
-            orientation: q,
-            scale,
-            size,
-        });
+        out.grains.push(GrainPlacement { template: k, position, orientation: q, scale, size });
     }
     if out.solid_volume > 0.0 {
         let v = std::f64::consts::PI * params.radius * params.radius * out.bed_height;
@@ -271,12 +240,7 @@ impl ColumnGrid {
     fn new(radius: f64, cell: f64) -> ColumnGrid {
         let cell = cell.max(radius / 256.0);
         let n = ((2.0 * radius / cell).ceil() as usize).max(1);
-        ColumnGrid {
-            lo: -radius,
-            cell,
-            n,
-            cells: vec![Vec::new(); n * n],
-        }
+        ColumnGrid { lo: -radius, cell, n, cells: vec![Vec::new(); n * n] }
     }
 
     fn index(&self, v: f64) -> usize {

@@ -35,13 +35,7 @@ impl Default for GrainShapeParams {
     /// 40 mm grains, elongation 0.6-0.9, flatness 0.6-0.9, 200 points, angularity 0.35:
     /// 150-200 triangles each.
     fn default() -> Self {
-        GrainShapeParams {
-            size: 0.040,
-            elongation: (0.6, 0.9),
-            flatness: (0.6, 0.9),
-            points: 200,
-            angularity: 0.35,
-        }
+        GrainShapeParams { size: 0.040, elongation: (0.6, 0.9), flatness: (0.6, 0.9), points: 200, angularity: 0.35 }
     }
 }
 
@@ -75,11 +69,7 @@ impl GrainShapeParams {
 /// One grain from `seed`: a closed, outward-oriented convex mesh named `name`, centred on its
 /// volume centroid, long/intermediate/short ellipsoid axes along x/y/z, scaled so that its
 /// intermediate principal dimension ([`grain_dimensions`]) equals `params.size`.
-pub fn ballast_grain(
-    params: &GrainShapeParams,
-    seed: u64,
-    name: &str,
-) -> Result<TriMesh, GrainError> {
+pub fn ballast_grain(params: &GrainShapeParams, seed: u64, name: &str) -> Result<TriMesh, GrainError> {
     params.validate()?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let uniform = |rng: &mut ChaCha8Rng, (a, b): (f64, f64)| a + (b - a) * rng.random::<f64>();
@@ -105,25 +95,13 @@ pub fn ballast_grain(
     let props = mesh.mass_properties(1.0)?;
     let dims = grain_dimensions(&mesh)?;
     let factor = params.size / dims.intermediate;
-    let vertices: Vec<Vector3<f64>> = mesh
-        .vertices()
-        .iter()
-        .map(|p| (p - props.centroid) * factor)
-        .collect();
-    Ok(TriMesh::from_triangles(
-        name,
-        vertices,
-        mesh.triangles().to_vec(),
-    )?)
+    let vertices: Vec<Vector3<f64>> = mesh.vertices().iter().map(|p| (p - props.centroid) * factor).collect();
+    Ok(TriMesh::from_triangles(name, vertices, mesh.triangles().to_vec())?)
 }
 
 /// `count` grains, grain `k` (1-based) drawn from the stream seeded by `seed * 1000 + k` and
 /// named `ballast_kk`.
-pub fn ballast_set(
-    params: &GrainShapeParams,
-    seed: u64,
-    count: usize,
-) -> Result<Vec<TriMesh>, GrainError> {
+pub fn ballast_set(params: &GrainShapeParams, seed: u64, count: usize) -> Result<Vec<TriMesh>, GrainError> {
     (1..=count)
         .map(|k| {
             let s = seed.wrapping_mul(1000).wrapping_add(k as u64);
@@ -161,9 +139,5 @@ pub fn grain_dimensions(mesh: &TriMesh) -> Result<GrainDimensions, GrainError> {
     }
     let mut e = [hi.x - lo.x, hi.y - lo.y, hi.z - lo.z];
     e.sort_by(|a, b| b.total_cmp(a));
-    Ok(GrainDimensions {
-        long: e[0],
-        intermediate: e[1],
-        short: e[2],
-    })
+    Ok(GrainDimensions { long: e[0], intermediate: e[1], short: e[2] })
 }

@@ -14,17 +14,9 @@ use crate::shape::grain_dimensions;
 
 /// A rigid, unbreakable clump: members from `fill`, mass properties of the solid `mesh` at
 /// `density` [kg/m^3] (not those of the union of spheres).
-pub fn rigid_clump_template(
-    mesh: &TriMesh,
-    fill: &SphereFill,
-    density: f64,
-) -> Result<ClumpTemplate, GrainError> {
+pub fn rigid_clump_template(mesh: &TriMesh, fill: &SphereFill, density: f64) -> Result<ClumpTemplate, GrainError> {
     let props = mesh.mass_properties(density)?;
-    Ok(ClumpTemplate::with_properties(
-        &fill.centres,
-        &fill.radii,
-        props,
-    )?)
+    Ok(ClumpTemplate::with_properties(&fill.centres, &fill.radii, props)?)
 }
 
 /// A breakable grain: free spheres joined by parallel bonds between touching or overlapping
@@ -54,12 +46,7 @@ impl BondedClusterTemplate {
     /// Bond every pair whose surfaces are at most `gap` [m] apart (`|ci - cj| <= ri + rj +
     /// gap`; 0 bonds touching and overlapping pairs only) and choose the member density so
     /// the cluster's mass is the mesh's at `density` [kg/m^3].
-    pub fn new(
-        mesh: &TriMesh,
-        fill: &SphereFill,
-        density: f64,
-        gap: f64,
-    ) -> Result<BondedClusterTemplate, GrainError> {
+    pub fn new(mesh: &TriMesh, fill: &SphereFill, density: f64, gap: f64) -> Result<BondedClusterTemplate, GrainError> {
         positive("density", density)?;
         let props = mesh.mass_properties(density)?;
         BondedClusterTemplate::from_fill(&props, fill, gap)
@@ -67,11 +54,7 @@ impl BondedClusterTemplate {
 
     /// As [`new`](Self::new), from the solid's mass properties `props` (mass [kg], centroid
     /// [m], same frame as `fill`) instead of its mesh.
-    pub fn from_fill(
-        props: &MassProperties,
-        fill: &SphereFill,
-        gap: f64,
-    ) -> Result<BondedClusterTemplate, GrainError> {
+    pub fn from_fill(props: &MassProperties, fill: &SphereFill, gap: f64) -> Result<BondedClusterTemplate, GrainError> {
         positive("mass", props.mass)?;
         if !(gap.is_finite() && gap >= 0.0) {
             return Err(GrainError::Invalid {
@@ -89,10 +72,7 @@ impl BondedClusterTemplate {
                 }
             }
         }
-        let sphere_volume: f64 = radii
-            .iter()
-            .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r * r * r)
-            .sum();
+        let sphere_volume: f64 = radii.iter().map(|r| 4.0 / 3.0 * std::f64::consts::PI * r * r * r).sum();
         let pieces = count_pieces(centres.len(), &bonds);
         let initial_overlaps = bonds
             .iter()
@@ -136,13 +116,7 @@ impl GrainTemplate {
         let quality = fill_quality(&mesh, &fill, UnionGrid::default())?;
         let unit_properties = mesh.mass_properties(1.0)?;
         let sieve_size = grain_dimensions(&mesh)?.intermediate;
-        Ok(GrainTemplate {
-            mesh,
-            fill,
-            quality,
-            unit_properties,
-            sieve_size,
-        })
+        Ok(GrainTemplate { mesh, fill, quality, unit_properties, sieve_size })
     }
 
     /// Scale factor that gives the grain sieve size `size` [m] [-].
@@ -170,28 +144,15 @@ impl GrainTemplate {
         positive("scale", scale)?;
         positive("density", density)?;
         let fill = self.fill.scaled(scale);
-        Ok(ClumpTemplate::with_properties(
-            &fill.centres,
-            &fill.radii,
-            self.mass_properties(scale, density),
-        )?)
+        Ok(ClumpTemplate::with_properties(&fill.centres, &fill.radii, self.mass_properties(scale, density))?)
     }
 
     /// The bonded cluster of the grain scaled by `scale` [-] at `density` [kg/m^3], bonding
     /// members whose surfaces are at most `gap` [m] apart (at the scaled size).
-    pub fn bonded(
-        &self,
-        scale: f64,
-        density: f64,
-        gap: f64,
-    ) -> Result<BondedClusterTemplate, GrainError> {
+    pub fn bonded(&self, scale: f64, density: f64, gap: f64) -> Result<BondedClusterTemplate, GrainError> {
         positive("scale", scale)?;
         positive("density", density)?;
-        BondedClusterTemplate::from_fill(
-            &self.mass_properties(scale, density),
-            &self.fill.scaled(scale),
-            gap,
-        )
+        BondedClusterTemplate::from_fill(&self.mass_properties(scale, density), &self.fill.scaled(scale), gap)
     }
 }
 

@@ -40,10 +40,7 @@ fn crush(strength_factor: f64) -> Outcome {
     let n = cluster.radii.len();
     let mut x = cluster.centres.clone();
     let r = cluster.radii.clone();
-    let m: Vec<f64> = r
-        .iter()
-        .map(|r| cluster.member_density * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3))
-        .collect();
+    let m: Vec<f64> = r.iter().map(|r| cluster.member_density * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3)).collect();
     let inertia: Vec<f64> = (0..n).map(|i| 0.4 * m[i] * r[i] * r[i]).collect();
     let mut v = vec![Vector3::zeros(); n];
     let mut w = vec![Vector3::zeros(); n];
@@ -57,16 +54,11 @@ fn crush(strength_factor: f64) -> Outcome {
         bonds.add(i, j, 0, 0, nrm);
     }
     let bottom = (0..n).map(|i| x[i].z - r[i]).fold(f64::INFINITY, f64::min);
-    let top0 = (0..n)
-        .map(|i| x[i].z + r[i])
-        .fold(f64::NEG_INFINITY, f64::max);
+    let top0 = (0..n).map(|i| x[i].z + r[i]).fold(f64::NEG_INFINITY, f64::max);
     // Time step: 0.1 sqrt(m_min / k_max) over the bond and wall stiffnesses.
     let mut k_sphere = vec![K_WALL; n];
     bonds.stiffness_per_sphere(|i| r[i as usize], |i, kt, _| k_sphere[i as usize] += kt);
-    let dt = (0..n)
-        .map(|i| (m[i] / k_sphere[i]).sqrt())
-        .fold(f64::INFINITY, f64::min)
-        * 0.1;
+    let dt = (0..n).map(|i| (m[i] / k_sphere[i]).sqrt()).fold(f64::INFINITY, f64::min) * 0.1;
     let speed = 0.2;
     let steps = (0.004 / speed / dt) as usize;
     let (mut f, mut mom) = (vec![Vector3::zeros(); n], vec![Vector3::zeros(); n]);
@@ -127,9 +119,7 @@ fn crush(strength_factor: f64) -> Outcome {
             curve.push((top0 - top, load));
         }
     }
-    let kinetic: f64 = (0..n)
-        .map(|i| 0.5 * m[i] * v[i].norm_squared() + 0.5 * inertia[i] * w[i].norm_squared())
-        .sum();
+    let kinetic: f64 = (0..n).map(|i| 0.5 * m[i] * v[i].norm_squared() + 0.5 * inertia[i] * w[i].norm_squared()).sum();
     let e_bond = bonds.strain_energy(|i| r[i as usize]);
     let stored = kinetic + e_bond + wall_energy + damping + bonds.breakage_energy;
     let closure = (work - stored).abs() / work;
@@ -138,13 +128,7 @@ fn crush(strength_factor: f64) -> Outcome {
          damping {damping:.4} + breakage {:.4} J (closure error {closure:.2e}); dt {dt:.2e} s, {steps} steps",
         bonds.breakage_energy
     );
-    Outcome {
-        curve,
-        bonds,
-        work,
-        closure,
-        positions: x,
-    }
+    Outcome { curve, bonds, work, closure, positions: x }
 }
 
 /// With the paper's Table 2 strengths (842 MPa) no bond of this 40 mm, 20-sphere grain breaks
@@ -198,13 +182,8 @@ fn bonded_grain_crushes_between_platens() {
 /// Same crushing run under 1 and 2 rayon threads: identical positions and break records.
 #[test]
 fn crushing_is_deterministic_across_thread_counts() {
-    let run = |threads: usize| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(|| crush(0.05))
-    };
+    let run =
+        |threads: usize| rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(|| crush(0.05));
     let (a, b) = (run(1), run(2));
     assert_eq!(a.positions, b.positions);
     assert_eq!(a.bonds.breaks, b.bonds.breaks);

@@ -5,9 +5,7 @@ mod common;
 
 use impact_dem::rigid::UnionGrid;
 use impact_dem::trimesh::{MeshQueryScratch, TriMesh};
-use impact_grains::{
-    BondedClusterTemplate, FillParams, SphereFill, fill_mesh, fill_quality, rigid_clump_template,
-};
+use impact_grains::{BondedClusterTemplate, FillParams, SphereFill, fill_mesh, fill_quality, rigid_clump_template};
 use nalgebra::Vector3;
 
 const GRID: UnionGrid = UnionGrid { cells: 300 };
@@ -37,11 +35,7 @@ fn cube_fill_volume_and_inertia() {
         let fill = fill_mesh(&mesh, &FillParams::new(n, 0.2e-3)).unwrap();
         assert_eq!(fill.radii.len(), n);
         assert_inside(&mesh, &fill);
-        assert!(
-            (fill.radii[0] - l / 2.0).abs() <= 1e-3 * l,
-            "{}",
-            fill.radii[0]
-        );
+        assert!((fill.radii[0] - l / 2.0).abs() <= 1e-3 * l, "{}", fill.radii[0]);
         let q = fill_quality(&mesh, &fill, GRID).unwrap();
         println!("cube {n} spheres: {q:?}");
         assert!(q.volume_ratio > vol && q.volume_ratio <= 1.0, "{q:?}");
@@ -149,9 +143,7 @@ fn fill_improves_with_count_and_overlap() {
     };
     let (r10, r40) = (ratio(10, 0.5), ratio(40, 0.5));
     let (o0, o7) = (ratio(20, 0.0), ratio(20, 0.7));
-    println!(
-        "ballast_01: 10 spheres {r10:.3}, 40 spheres {r40:.3}; 20 spheres overlap 0 {o0:.3}, 0.7 {o7:.3}"
-    );
+    println!("ballast_01: 10 spheres {r10:.3}, 40 spheres {r40:.3}; 20 spheres overlap 0 {o0:.3}, 0.7 {o7:.3}");
     assert!(r40 > r10 + 0.05);
     assert!(o7 > o0);
 }
@@ -184,9 +176,7 @@ fn clump_and_bonded_cluster_templates() {
     for (b, &[i, j]) in cluster.bonds.iter().enumerate() {
         let (i, j) = (i as usize, j as usize);
         let d = (cluster.centres[i] - cluster.centres[j]).norm();
-        assert!(
-            (cluster.initial_overlaps[b] - (cluster.radii[i] + cluster.radii[j] - d)).abs() < 1e-15
-        );
+        assert!((cluster.initial_overlaps[b] - (cluster.radii[i] + cluster.radii[j] - d)).abs() < 1e-15);
     }
     // A scaled fill is the fill of the scaled mesh (mass x s^3 for the clump).
     let mut big = mesh.clone();
@@ -194,11 +184,7 @@ fn clump_and_bonded_cluster_templates() {
     let big_clump = rigid_clump_template(&big, &fill.scaled(1.5), 2500.0).unwrap();
     assert!((big_clump.properties.mass - 3.375 * props.mass).abs() < 1e-9 * props.mass);
     assert!((big_clump.radii[0] - 1.5 * fill.radii[0]).abs() < 1e-15);
-    let vol: f64 = cluster
-        .radii
-        .iter()
-        .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3))
-        .sum();
+    let vol: f64 = cluster.radii.iter().map(|r| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3)).sum();
     assert!((cluster.member_density * vol - props.mass).abs() < 1e-12 * props.mass);
     println!(
         "ballast_05: 20 spheres, {} bonds, member density {:.0} kg/m^3",
@@ -216,24 +202,9 @@ fn bad_fill_input_is_refused() {
     let mesh = common::cube(0.04);
     let mut p = FillParams::new(10, 1e-3);
     p.overlap = 1.0;
-    assert!(
-        fill_mesh(&mesh, &p)
-            .unwrap_err()
-            .to_string()
-            .contains("overlap")
-    );
+    assert!(fill_mesh(&mesh, &p).unwrap_err().to_string().contains("overlap"));
     let p = FillParams::new(10, 0.05); // larger than the cube
-    assert!(
-        fill_mesh(&mesh, &p)
-            .unwrap_err()
-            .to_string()
-            .contains("no sphere")
-    );
-    let open = TriMesh::from_triangles(
-        "open",
-        mesh.vertices().to_vec(),
-        mesh.triangles()[..10].to_vec(),
-    )
-    .unwrap();
+    assert!(fill_mesh(&mesh, &p).unwrap_err().to_string().contains("no sphere"));
+    let open = TriMesh::from_triangles("open", mesh.vertices().to_vec(), mesh.triangles()[..10].to_vec()).unwrap();
     assert!(fill_mesh(&open, &FillParams::new(5, 1e-3)).is_err());
 }

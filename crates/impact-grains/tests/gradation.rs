@@ -74,20 +74,11 @@ fn sampled_sizes_follow_the_curve_and_the_envelope() {
     let achieved = percent_passing(&sizes, &masses, env.sizes()).unwrap();
     for (s, p) in curve.sizes().iter().zip(curve.passing()) {
         let a = achieved.passing_at(*s);
-        assert!(
-            (a - p).abs() < 3.0,
-            "at {s} m: achieved {a} %, target {p} %"
-        );
+        assert!((a - p).abs() < 3.0, "at {s} m: achieved {a} %, target {p} %");
     }
     let check = env.check(&achieved);
     for r in &check.rows {
-        println!(
-            "{:>7.3} mm: {:6.2} % (limits {} - {})",
-            r.size * 1e3,
-            r.achieved,
-            r.lower,
-            r.upper
-        );
+        println!("{:>7.3} mm: {:6.2} % (limits {} - {})", r.size * 1e3, r.achieved, r.lower, r.upper);
     }
     assert!(check.inside());
     assert_eq!(sample_sizes(&curve, 50, 7).unwrap(), sizes[..50].to_vec());
@@ -104,12 +95,7 @@ fn grading_outside_envelope_is_flagged() {
     let achieved = percent_passing(&sizes, &masses, env.sizes()).unwrap();
     let check = env.check(&achieved);
     assert!(!check.inside());
-    let bad: Vec<f64> = check
-        .rows
-        .iter()
-        .filter(|r| !r.ok())
-        .map(|r| r.size)
-        .collect();
+    let bad: Vec<f64> = check.rows.iter().filter(|r| !r.ok()).map(|r| r.size).collect();
     assert_eq!(bad, vec![0.0375]);
     // A curve that does not start at 0 % cannot be sampled.
     let t = SieveTable::new(&[0.02, 0.06], &[10.0, 100.0]).unwrap();

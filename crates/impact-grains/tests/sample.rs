@@ -71,7 +71,11 @@ fn reduced_sample_reaches_the_target_void_ratio_at_rest() {
             let c = g.member_centre(t, i);
             let r = t.radii[i] * g.scale;
             let (floor, wall) = (c.z - r, (c.x * c.x + c.y * c.y).sqrt() + r - 0.075);
-            assert!(floor > -1e-2 * r && wall < 1e-2 * r, "sphere {i} of a grain: radius {r} m, below the floor by {} m, beyond the wall by {wall} m", -floor);
+            assert!(
+                floor > -1e-2 * r && wall < 1e-2 * r,
+                "sphere {i} of a grain: radius {r} m, below the floor by {} m, beyond the wall by {wall} m",
+                -floor
+            );
         }
     }
 }
@@ -129,10 +133,18 @@ fn a_sample_shaken_before_the_stiffness_is_restored_meets_the_targets() {
     print(&shaken);
     assert_eq!(still.steps.shake, 0);
     assert!(shaken.steps.shake > 0);
-    assert!((shaken.void_ratio - 0.74).abs() < 0.02 && shaken.ratio < 1e-5, "e {}, ratio {}", shaken.void_ratio, shaken.ratio);
+    assert!(
+        (shaken.void_ratio - 0.74).abs() < 0.02 && shaken.ratio < 1e-5,
+        "e {}, ratio {}",
+        shaken.void_ratio,
+        shaken.ratio
+    );
     assert!(env.check(&shaken.passing).inside());
     // The shaking comes after the press rounds: those are the same steps.
-    assert_eq!((shaken.steps.press, shaken.steps.hold, shaken.steps.release), (still.steps.press, still.steps.hold, still.steps.release));
+    assert_eq!(
+        (shaken.steps.press, shaken.steps.hold, shaken.steps.release),
+        (still.steps.press, still.steps.hold, still.steps.release)
+    );
     let bad = SampleSpec { shake_frequency: 0.0, ..shaken_spec };
     assert!(generate_sample(&templates, &env.mid_curve(0.019), &bad).is_err());
 }
@@ -143,7 +155,12 @@ fn a_sample_shaken_before_the_stiffness_is_restored_meets_the_targets() {
 fn sample_is_deterministic_for_any_thread_count() {
     let templates = templates(4);
     let curve = Envelope::as2758_7().mid_curve(0.019);
-    let spec = SampleSpec { ratio: 3e-2, settle_ratio: 3e-2, stage_steps: 1000, ..SampleSpec::new(0.075, 0.1, 0.74, ballast(), 3) };
+    let spec = SampleSpec {
+        ratio: 3e-2,
+        settle_ratio: 3e-2,
+        stage_steps: 1000,
+        ..SampleSpec::new(0.075, 0.1, 0.74, ballast(), 3)
+    };
     let run = |threads: usize, spec: &SampleSpec| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| generate_sample(&templates, &curve, spec).unwrap())
@@ -168,6 +185,7 @@ fn impossible_samples_are_refused() {
     let curve = Envelope::as2758_7().mid_curve(0.019);
     let e = generate_sample(&templates, &curve, &SampleSpec { max_steps: 100, ..spec }).unwrap_err().to_string();
     assert!(e.contains("step budget"), "{e}");
-    let e = generate_sample(&templates, &curve, &SampleSpec { stage_damping: Some(1.0), ..spec }).unwrap_err().to_string();
+    let e =
+        generate_sample(&templates, &curve, &SampleSpec { stage_damping: Some(1.0), ..spec }).unwrap_err().to_string();
     assert!(e.contains("stage damping"), "{e}");
 }

@@ -17,8 +17,7 @@ fn shipped_meshes_equal_a_fresh_generation() {
     assert_eq!(fresh.len(), SHIPPED_COUNT);
     for (name, text) in &fresh {
         let path = common::shipped_dir().join(name);
-        let shipped =
-            std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let shipped = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         assert!(shipped == *text, "{name} differs from a fresh generation");
     }
 }
@@ -49,10 +48,7 @@ fn shipped_meshes_are_closed_convex_ballast_size() {
         let d = grain_dimensions(&mesh).unwrap();
         assert!((d.intermediate - 0.040).abs() < 1e-7, "{:?}", d);
         let (e, f) = (d.intermediate / d.long, d.short / d.intermediate);
-        assert!(
-            (0.45..=1.0).contains(&e) && (0.45..=1.0).contains(&f),
-            "{e} {f}"
-        );
+        assert!((0.45..=1.0).contains(&e) && (0.45..=1.0).contains(&f), "{e} {f}");
     }
 }
 
@@ -73,24 +69,13 @@ fn generation_is_deterministic_per_seed() {
 #[test]
 fn angularity_and_elongation_act_as_documented() {
     let mean_vertices = |angularity: f64| {
-        let p = GrainShapeParams {
-            angularity,
-            ..Default::default()
-        };
-        (0..10)
-            .map(|s| ballast_grain(&p, s, "g").unwrap().vertices().len())
-            .sum::<usize>() as f64
-            / 10.0
+        let p = GrainShapeParams { angularity, ..Default::default() };
+        (0..10).map(|s| ballast_grain(&p, s, "g").unwrap().vertices().len()).sum::<usize>() as f64 / 10.0
     };
     let (smooth, sharp) = (mean_vertices(0.0), mean_vertices(0.6));
     assert!(sharp < 0.6 * smooth, "vertices {sharp} vs {smooth}");
     let ratio = |e: f64| {
-        let p = GrainShapeParams {
-            elongation: (e, e),
-            flatness: (1.0, 1.0),
-            angularity: 0.0,
-            ..Default::default()
-        };
+        let p = GrainShapeParams { elongation: (e, e), flatness: (1.0, 1.0), angularity: 0.0, ..Default::default() };
         let d = grain_dimensions(&ballast_grain(&p, 3, "g").unwrap()).unwrap();
         d.intermediate / d.long
     };
@@ -102,27 +87,12 @@ fn angularity_and_elongation_act_as_documented() {
 #[test]
 fn bad_parameters_are_refused() {
     let bad = [
-        GrainShapeParams {
-            size: -1.0,
-            ..Default::default()
-        },
-        GrainShapeParams {
-            elongation: (0.9, 0.5),
-            ..Default::default()
-        },
-        GrainShapeParams {
-            points: 3,
-            ..Default::default()
-        },
-        GrainShapeParams {
-            angularity: 1.0,
-            ..Default::default()
-        },
+        GrainShapeParams { size: -1.0, ..Default::default() },
+        GrainShapeParams { elongation: (0.9, 0.5), ..Default::default() },
+        GrainShapeParams { points: 3, ..Default::default() },
+        GrainShapeParams { angularity: 1.0, ..Default::default() },
     ];
-    for (p, word) in bad
-        .iter()
-        .zip(["size", "elongation", "points", "angularity"])
-    {
+    for (p, word) in bad.iter().zip(["size", "elongation", "points", "angularity"]) {
         let e = ballast_grain(p, 1, "g").unwrap_err().to_string();
         assert!(e.contains(word), "{e}");
     }
@@ -132,9 +102,8 @@ fn bad_parameters_are_refused() {
 /// corners are kept, 12 outward triangles, volume 1 (analytic).
 #[test]
 fn hull_of_cube_points_is_the_cube() {
-    let mut pts: Vec<Vector3<f64>> = (0..8)
-        .map(|i| Vector3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64))
-        .collect();
+    let mut pts: Vec<Vector3<f64>> =
+        (0..8).map(|i| Vector3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64)).collect();
     pts.push(Vector3::new(0.5, 0.5, 0.5));
     pts.push(Vector3::new(0.2, 0.7, 0.4));
     pts.push(Vector3::new(0.5, 0.5, 1.0)); // on a face: not a hull vertex
@@ -145,8 +114,6 @@ fn hull_of_cube_points_is_the_cube() {
     mesh.check_closed().unwrap();
     assert!((mesh.signed_volume() - 1.0).abs() < 1e-12);
     assert!(convex_hull(&pts[..3]).is_err());
-    let flat: Vec<_> = (0..10)
-        .map(|i| Vector3::new(i as f64, (i * i) as f64, 0.0))
-        .collect();
+    let flat: Vec<_> = (0..10).map(|i| Vector3::new(i as f64, (i * i) as f64, 0.0)).collect();
     assert!(convex_hull(&flat).is_err());
 }

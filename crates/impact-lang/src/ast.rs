@@ -67,12 +67,21 @@ pub enum ExprKind {
     None,
     /// A variable (or, in commands, a bare word; or a zero-argument host function).
     Var(String),
-    Call { name: String, name_span: Span, args: Vec<Expr> },
+    Call {
+        name: String,
+        name_span: Span,
+        args: Vec<Expr>,
+    },
     Vector(Box<[Expr; 3]>),
     /// `(x, y, z) unit` or `(e) unit`: the unit applies to every component of `inner` (a
     /// `Vector`, or the grouped expression), each of which must be a pure number.
     /// (Boxed fields keep `Expr` as small as it was without this variant.)
-    Scaled { inner: Box<Expr>, unit: Box<Unit>, unit_text: Box<str>, unit_span: Span },
+    Scaled {
+        inner: Box<Expr>,
+        unit: Box<Unit>,
+        unit_text: Box<str>,
+        unit_span: Span,
+    },
     List(Vec<Expr>),
     Index(Box<Expr>, Box<Expr>),
     Unary(UnOp, Box<Expr>),
@@ -111,17 +120,41 @@ pub struct Stmt {
 #[derive(Debug, Clone, PartialEq)]
 pub enum StmtKind {
     /// `x = e`, `define x = e`, `xs[i] = e`.
-    Assign { target: String, target_span: Span, indices: Vec<Expr>, value: Expr },
+    Assign {
+        target: String,
+        target_span: Span,
+        indices: Vec<Expr>,
+        value: Expr,
+    },
     /// `word item item ...`: resolved against the registry by the checker/interpreter.
-    Command { items: Vec<Expr> },
-    If { branches: Vec<(Expr, Vec<Stmt>)>, otherwise: Option<Vec<Stmt>> },
-    LoopRange { var: String, var_span: Span, from: Expr, to: Expr, step: Option<Expr>, body: Vec<Stmt> },
-    LoopWhile { cond: Expr, body: Vec<Stmt> },
+    Command {
+        items: Vec<Expr>,
+    },
+    If {
+        branches: Vec<(Expr, Vec<Stmt>)>,
+        otherwise: Option<Vec<Stmt>>,
+    },
+    LoopRange {
+        var: String,
+        var_span: Span,
+        from: Expr,
+        to: Expr,
+        step: Option<Expr>,
+        body: Vec<Stmt>,
+    },
+    LoopWhile {
+        cond: Expr,
+        body: Vec<Stmt>,
+    },
     Break,
     Continue,
     Return(Option<Expr>),
     /// `include "path"`; `file` is filled in by the loader when the file could be read.
-    Include { path: String, path_span: Span, file: Option<FileId> },
+    Include {
+        path: String,
+        path_span: Span,
+        file: Option<FileId>,
+    },
     Global(Vec<(String, Span)>),
     /// A function call run for its effect.
     Expr(Expr),

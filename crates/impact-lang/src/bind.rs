@@ -2,7 +2,7 @@
 //! the static check and the interpreter so both read a command the same way.
 
 use crate::ast::{Expr, ExprKind, UnOp};
-use crate::diagnostics::{did_you_mean, Diag};
+use crate::diagnostics::{Diag, did_you_mean};
 use crate::registry::{ArgKind, ArgSpec, ArgValue, CommandSpec, Registry, RuntimeError};
 use crate::span::Span;
 use crate::units::Dim;
@@ -44,12 +44,16 @@ pub(crate) fn resolve<'r, C>(reg: &'r Registry<C>, items: &[Expr]) -> Result<(&'
             .label("no such subcommand");
         d = match did_you_mean(&given, family.iter().copied()) {
             Some(s) => d.help(format!("did you mean `{s}`?")),
-            None => d.help(format!("`{first}` is followed by one of: {}", family.iter().map(|p| format!("`{p}`")).collect::<Vec<_>>().join(", "))),
+            None => d.help(format!(
+                "`{first}` is followed by one of: {}",
+                family.iter().map(|p| format!("`{p}`")).collect::<Vec<_>>().join(", ")
+            )),
         };
         return Err(d);
     }
     let firsts: Vec<&str> = reg.commands().map(|c| c.path.split(' ').next().unwrap_or("")).collect();
-    let mut d = Diag::new("impact::name::unknown_command", span, format!("unknown command `{first}`")).label("not a registered command");
+    let mut d = Diag::new("impact::name::unknown_command", span, format!("unknown command `{first}`"))
+        .label("not a registered command");
     if let Some(s) = did_you_mean(first, firsts.iter().copied()) {
         let full = reg.commands().map(|c| c.path).find(|p| p.split(' ').next() == Some(s)).unwrap_or(s);
         d = d.help(format!("did you mean `{full}`?"));
@@ -195,9 +199,13 @@ pub(crate) fn bind<'a, C>(
                 }
                 let Some(v) = items.get(i + 1) else {
                     diags.push(
-                        Diag::new("impact::arg::missing", item.span, format!("`{w}` needs a value: {}", a.kind.describe()))
-                            .label("no value after this")
-                            .help(format!("write `{w} <value>`")),
+                        Diag::new(
+                            "impact::arg::missing",
+                            item.span,
+                            format!("`{w}` needs a value: {}", a.kind.describe()),
+                        )
+                        .label("no value after this")
+                        .help(format!("write `{w} <value>`")),
                     );
                     break;
                 };
@@ -230,8 +238,12 @@ pub(crate) fn bind<'a, C>(
         match item.as_word() {
             Some(w) if !is_variable(w) => {
                 let keys = spec.args.iter().filter(|a| !a.positional).map(|a| a.name);
-                let mut d = Diag::new("impact::name::unknown_argument", item.span, format!("`{}` has no argument `{w}`", spec.path))
-                    .label("unknown argument");
+                let mut d = Diag::new(
+                    "impact::name::unknown_argument",
+                    item.span,
+                    format!("`{}` has no argument `{w}`", spec.path),
+                )
+                .label("unknown argument");
                 d = match did_you_mean(w, keys) {
                     Some(s) => d.help(format!("did you mean `{s}`?")),
                     None => d.help(format!("its arguments are: {}", arg_list(&spec.args))),
@@ -263,9 +275,13 @@ pub(crate) fn bind<'a, C>(
         if a.required && a.default.is_none() && !slots.iter().any(|s| s.arg == k) {
             let form = if a.positional { format!("<{}>", a.name) } else { format!("{} <value>", a.name) };
             diags.push(
-                Diag::new("impact::arg::missing", cmd_span, format!("`{}` needs `{}`: {}", spec.path, a.name, a.kind.describe()))
-                    .label(format!("`{}` missing", a.name))
-                    .help(format!("add `{form}` ({})", a.doc)),
+                Diag::new(
+                    "impact::arg::missing",
+                    cmd_span,
+                    format!("`{}` needs `{}`: {}", spec.path, a.name, a.kind.describe()),
+                )
+                .label(format!("`{}` missing", a.name))
+                .help(format!("add `{form}` ({})", a.doc)),
             );
         }
     }
@@ -298,11 +314,17 @@ pub(crate) fn zero_arg(kind: &ArgKind, e: &Expr) -> Option<ArgValue> {
 /// Convert an evaluated value to what an argument of kind `kind` accepts.
 pub(crate) fn convert(cmd: &str, a: &ArgSpec, kind: &ArgKind, v: &Value, span: Span) -> Result<ArgValue, RuntimeError> {
     let wrong = |what: String| {
-        let e = RuntimeError::new("impact::arg::kind", format!("`{}` of `{cmd}` expects {}, got {}", a.name, kind.describe(), what))
-            .with_label(format!("expected {}", kind.describe()))
-            .at(span);
+        let e = RuntimeError::new(
+            "impact::arg::kind",
+            format!("`{}` of `{cmd}` expects {}, got {}", a.name, kind.describe(), what),
+        )
+        .with_label(format!("expected {}", kind.describe()))
+        .at(span);
         match kind {
-            ArgKind::Vec3(d) => e.with_help(format!("write a vector as `(x, y, z)`, e.g. `(0, 0, 1){}`", if d.is_none() { String::new() } else { format!(" {}", d.unit_symbol()) })),
+            ArgKind::Vec3(d) => e.with_help(format!(
+                "write a vector as `(x, y, z)`, e.g. `(0, 0, 1){}`",
+                if d.is_none() { String::new() } else { format!(" {}", d.unit_symbol()) }
+            )),
             ArgKind::Str | ArgKind::Name => e.with_help("write text in quotes: \"like this\""),
             _ => e,
         }
@@ -319,10 +341,13 @@ pub(crate) fn convert(cmd: &str, a: &ArgSpec, kind: &ArgKind, v: &Value, span: S
             if x.fract() == 0.0 && x.abs() < 9.0e15 {
                 Ok(ArgValue::Int(*x as i64))
             } else {
-                Err(RuntimeError::new("impact::arg::integer", format!("`{}` of `{cmd}` must be a whole number, got {}", a.name, crate::value::fmt_number(*x)))
-                    .with_label("not a whole number")
-                    .with_help("use `round(...)` or `floor(...)`")
-                    .at(span))
+                Err(RuntimeError::new(
+                    "impact::arg::integer",
+                    format!("`{}` of `{cmd}` must be a whole number, got {}", a.name, crate::value::fmt_number(*x)),
+                )
+                .with_label("not a whole number")
+                .with_help("use `round(...)` or `floor(...)`")
+                .at(span))
             }
         }
         (ArgKind::Bool, Value::Bool(b)) => Ok(ArgValue::Bool(*b)),
@@ -347,13 +372,26 @@ pub(crate) fn convert(cmd: &str, a: &ArgSpec, kind: &ArgKind, v: &Value, span: S
     }
 }
 
-pub(crate) fn choice(cmd: &str, a: &ArgSpec, c: &[&'static str], s: &str, span: Span) -> Result<ArgValue, RuntimeError> {
+pub(crate) fn choice(
+    cmd: &str,
+    a: &ArgSpec,
+    c: &[&'static str],
+    s: &str,
+    span: Span,
+) -> Result<ArgValue, RuntimeError> {
     if c.contains(&s) {
         return Ok(ArgValue::Str(s.to_string()));
     }
-    let mut e = RuntimeError::new("impact::arg::choice", format!("`{}` of `{cmd}` must be one of {}, got `{s}`", a.name, c.iter().map(|w| format!("`{w}`")).collect::<Vec<_>>().join(", ")))
-        .with_label("not an allowed word")
-        .at(span);
+    let mut e = RuntimeError::new(
+        "impact::arg::choice",
+        format!(
+            "`{}` of `{cmd}` must be one of {}, got `{s}`",
+            a.name,
+            c.iter().map(|w| format!("`{w}`")).collect::<Vec<_>>().join(", ")
+        ),
+    )
+    .with_label("not an allowed word")
+    .at(span);
     if let Some(m) = did_you_mean(s, c.iter().copied()) {
         e = e.with_help(format!("did you mean `{m}`?"));
     }
@@ -361,7 +399,14 @@ pub(crate) fn choice(cmd: &str, a: &ArgSpec, c: &[&'static str], s: &str, span: 
 }
 
 /// `zero`: the value is zero (so the help explains why it is not taken as zero in any unit).
-fn unit_error(cmd: &str, a: &ArgSpec, want: crate::units::Dim, got: crate::units::Dim, span: Span, zero: bool) -> RuntimeError {
+fn unit_error(
+    cmd: &str,
+    a: &ArgSpec,
+    want: crate::units::Dim,
+    got: crate::units::Dim,
+    span: Span,
+    zero: bool,
+) -> RuntimeError {
     let mut e = RuntimeError::new(
         "impact::unit::mismatch",
         format!("`{}` of `{cmd}` expects {}, got {}", a.name, want.describe(), got.describe()),
@@ -370,9 +415,16 @@ fn unit_error(cmd: &str, a: &ArgSpec, want: crate::units::Dim, got: crate::units
     .at(span);
     let len = crate::units::Dim::LENGTH;
     e = if got.div(len) == Some(want) {
-        e.with_help(format!("a `/m` seems missing from the unit: {} is {} per length", want.unit_symbol(), got.unit_symbol()))
+        e.with_help(format!(
+            "a `/m` seems missing from the unit: {} is {} per length",
+            want.unit_symbol(),
+            got.unit_symbol()
+        ))
     } else if got.is_none() && zero {
-        e.with_help(format!("only a zero written as a bare literal (`0`) fits any unit; give this one a unit, e.g. `0 {}`", want.unit_symbol()))
+        e.with_help(format!(
+            "only a zero written as a bare literal (`0`) fits any unit; give this one a unit, e.g. `0 {}`",
+            want.unit_symbol()
+        ))
     } else if got.is_none() {
         e.with_help(format!("give the unit after the number, e.g. `1 {}`", want.unit_symbol()))
     } else {

@@ -1,9 +1,9 @@
 //! Assembling parsed lines into blocks (`if`/`loop`/`fun` ... `end...`) and a [`Program`].
 
-use crate::ast::{FunDef, Program, Stmt, StmtKind};
 use crate::ast::Expr;
+use crate::ast::{FunDef, Program, Stmt, StmtKind};
 use crate::diagnostics::Diag;
-use crate::parser::{parse_line, split_lines, Line};
+use crate::parser::{Line, parse_line, split_lines};
 use crate::span::{FileId, Span};
 use std::sync::Arc;
 
@@ -12,10 +12,24 @@ pub const MAX_BLOCK_DEPTH: usize = 64;
 
 #[allow(clippy::large_enum_variant)] // a handful live at once, on the block stack
 enum Open {
-    Fun { name: String, name_span: Span, params: Vec<(String, Span)> },
-    If { branches: Vec<(Expr, Vec<Stmt>)>, cond: Option<Expr>, in_else: bool },
+    Fun {
+        name: String,
+        name_span: Span,
+        params: Vec<(String, Span)>,
+    },
+    If {
+        branches: Vec<(Expr, Vec<Stmt>)>,
+        cond: Option<Expr>,
+        in_else: bool,
+    },
     LoopWhile(Expr),
-    LoopRange { var: String, var_span: Span, from: Expr, to: Expr, step: Option<Expr> },
+    LoopRange {
+        var: String,
+        var_span: Span,
+        from: Expr,
+        to: Expr,
+        step: Option<Expr>,
+    },
     /// A block whose header line had a syntax error: it still pairs with its `end...` (so one
     /// bad header gives one diagnostic, not a cascade), and its body is dropped.
     Broken(&'static str),
@@ -87,9 +101,13 @@ pub fn parse_program(file: FileId, src: &str, diags: &mut Vec<Diag>) -> Program 
                 if !*reported {
                     *reported = true;
                     diags.push(
-                        Diag::new("impact::parse::nesting", span, format!("blocks are nested more than {MAX_BLOCK_DEPTH} deep"))
-                            .label("too deep")
-                            .help("move the inner part into a function"),
+                        Diag::new(
+                            "impact::parse::nesting",
+                            span,
+                            format!("blocks are nested more than {MAX_BLOCK_DEPTH} deep"),
+                        )
+                        .label("too deep")
+                        .help("move the inner part into a function"),
                     );
                 }
                 skipped += 1;
@@ -103,16 +121,25 @@ pub fn parse_program(file: FileId, src: &str, diags: &mut Vec<Diag>) -> Program 
             Line::FunHead { name, name_span, params } => {
                 if !stack.is_empty() {
                     diags.push(
-                        Diag::new("impact::parse::misplaced", span, "a function can only be defined at the top level of a file")
-                            .label("inside another block")
-                            .note(stack[stack.len() - 1].head, "this block is still open"),
+                        Diag::new(
+                            "impact::parse::misplaced",
+                            span,
+                            "a function can only be defined at the top level of a file",
+                        )
+                        .label("inside another block")
+                        .note(stack[stack.len() - 1].head, "this block is still open"),
                     );
                 }
                 push(&mut stack, Open::Fun { name, name_span, params }, diags, &mut depth_reported);
                 None
             }
             Line::If(c) => {
-                push(&mut stack, Open::If { branches: Vec::new(), cond: Some(c), in_else: false }, diags, &mut depth_reported);
+                push(
+                    &mut stack,
+                    Open::If { branches: Vec::new(), cond: Some(c), in_else: false },
+                    diags,
+                    &mut depth_reported,
+                );
                 None
             }
             Line::LoopWhile(c) => {
@@ -150,9 +177,16 @@ pub fn parse_program(file: FileId, src: &str, diags: &mut Vec<Diag>) -> Program 
                     Some(f) if f.what().0 != want => {
                         let (open_word, close_word) = f.what();
                         diags.push(
-                            Diag::new("impact::parse::block", span, format!("`{end_word}` closes a `{want}`, but the innermost open block is {}", article(open_word)))
-                                .label(format!("expected `{close_word}` first"))
-                                .note(f.head, format!("this `{open_word}` is still open")),
+                            Diag::new(
+                                "impact::parse::block",
+                                span,
+                                format!(
+                                    "`{end_word}` closes a `{want}`, but the innermost open block is {}",
+                                    article(open_word)
+                                ),
+                            )
+                            .label(format!("expected `{close_word}` first"))
+                            .note(f.head, format!("this `{open_word}` is still open")),
                         );
                         None
                     }
@@ -185,8 +219,12 @@ pub fn parse_program(file: FileId, src: &str, diags: &mut Vec<Diag>) -> Program 
             Line::Include { path, path_span } => {
                 if !stack.is_empty() {
                     diags.push(
-                        Diag::new("impact::parse::misplaced", span, "`include` can only be used at the top level of a file")
-                            .label("inside a block"),
+                        Diag::new(
+                            "impact::parse::misplaced",
+                            span,
+                            "`include` can only be used at the top level of a file",
+                        )
+                        .label("inside a block"),
                     );
                 }
                 Some(stmt(StmtKind::Include { path, path_span, file: None }))
@@ -223,10 +261,14 @@ pub fn parse_program(file: FileId, src: &str, diags: &mut Vec<Diag>) -> Program 
                 .label("opened here")
                 .help(format!("add `{close_word}` after its last line"))
         } else {
-            Diag::new("impact::parse::block", f.head, format!("{} blocks are never closed; the innermost is this `{open_word}`", open.len()))
-                .label("opened here")
-                .note(open[0], "the outermost open block")
-                .help(format!("add `{close_word}` after its last line, then close each enclosing block"))
+            Diag::new(
+                "impact::parse::block",
+                f.head,
+                format!("{} blocks are never closed; the innermost is this `{open_word}`", open.len()),
+            )
+            .label("opened here")
+            .note(open[0], "the outermost open block")
+            .help(format!("add `{close_word}` after its last line, then close each enclosing block"))
         };
         diags.push(d);
     }
@@ -330,7 +372,9 @@ fn close(f: Frame, stack: &mut [Frame], top: &mut Vec<Stmt>, funs: &mut Vec<Arc<
             StmtKind::If { branches, otherwise }
         }
         Open::LoopWhile(cond) => StmtKind::LoopWhile { cond, body: f.body },
-        Open::LoopRange { var, var_span, from, to, step } => StmtKind::LoopRange { var, var_span, from, to, step, body: f.body },
+        Open::LoopRange { var, var_span, from, to, step } => {
+            StmtKind::LoopRange { var, var_span, from, to, step, body: f.body }
+        }
         Open::Broken(_) => return None,
     };
     let s = Stmt { kind, span };

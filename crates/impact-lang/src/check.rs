@@ -2,13 +2,13 @@
 //! inferred where statically known. Gathers every diagnostic; never stops at the first.
 
 use crate::ast::{BinOp, Expr, ExprKind, FunDef, Program, Stmt, StmtKind};
-use crate::bind::{bind, choice, convert, resolve, split_unit_keys, unit_key_help, zero_arg, Src};
-use crate::diagnostics::{did_you_mean, Diag, Diagnostic};
-use crate::loader::{load_root, Programs};
+use crate::bind::{Src, bind, choice, convert, resolve, split_unit_keys, unit_key_help, zero_arg};
+use crate::diagnostics::{Diag, Diagnostic, did_you_mean};
+use crate::loader::{Programs, load_root};
 use crate::registry::{ArgKind, ArgSpec, Registry};
 use crate::span::{FileId, SourceMap, Span};
-use crate::units::{parse_unit, Dim};
-use crate::value::{binary, call_builtin, unary, unit_component, OpError, Value, BUILTINS};
+use crate::units::{Dim, parse_unit};
+use crate::value::{BUILTINS, OpError, Value, binary, call_builtin, unary, unit_component};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 use std::rc::Rc;
@@ -110,7 +110,13 @@ pub fn check_bytes<C>(registry: &Registry<C>, name: &str, bytes: &[u8]) -> Vec<D
     })
 }
 
-fn check_bytes_in<C>(registry: &Registry<C>, sources: &mut SourceMap, name: &str, path: Option<&Path>, bytes: &[u8]) -> Vec<Diagnostic> {
+fn check_bytes_in<C>(
+    registry: &Registry<C>,
+    sources: &mut SourceMap,
+    name: &str,
+    path: Option<&Path>,
+    bytes: &[u8],
+) -> Vec<Diagnostic> {
     let mut diags = Vec::new();
     let mut programs = Programs::new();
     let root = load_root(sources, &mut programs, name, path, bytes, &mut diags);
@@ -140,9 +146,13 @@ pub(crate) fn cap_diags(diags: &mut Vec<Diag>) {
     diags.truncate(MAX_DIAGNOSTICS);
     let s = if more == 1 { "" } else { "s" };
     diags.push(
-        Diag::new("impact::check::limit", at, format!("{more} more diagnostic{s} not shown (at most {MAX_DIAGNOSTICS} are reported)"))
-            .label("the first one not shown is here")
-            .help("fix the errors above and check again"),
+        Diag::new(
+            "impact::check::limit",
+            at,
+            format!("{more} more diagnostic{s} not shown (at most {MAX_DIAGNOSTICS} are reported)"),
+        )
+        .label("the first one not shown is here")
+        .help("fix the errors above and check again"),
     );
 }
 
@@ -311,7 +321,11 @@ fn collect_globals(stmts: &[Stmt], out: &mut BTreeSet<String>) {
 fn unit_hint(name: &str) -> Option<String> {
     let alpha: String = name.chars().take_while(|c| c.is_ascii_alphabetic()).collect();
     let digits = &name[alpha.len()..];
-    if !alpha.is_empty() && !digits.is_empty() && digits.chars().all(|c| c.is_ascii_digit()) && parse_unit(&alpha).is_some() {
+    if !alpha.is_empty()
+        && !digits.is_empty()
+        && digits.chars().all(|c| c.is_ascii_digit())
+        && parse_unit(&alpha).is_some()
+    {
         return Some(format!("did you mean the unit `{alpha}^{digits}`? Units follow the number: `2500 kg/m^3`"));
     }
     None
@@ -330,8 +344,12 @@ impl<C> Checker<'_, C> {
                         self.funs.insert(f.name.clone(), f.clone());
                         continue;
                     }
-                    let mut d = Diag::new("impact::name::duplicate", f.name_span, format!("function `{}` is defined twice", f.name))
-                        .label("second definition");
+                    let mut d = Diag::new(
+                        "impact::name::duplicate",
+                        f.name_span,
+                        format!("function `{}` is defined twice", f.name),
+                    )
+                    .label("second definition");
                     if prev.name_span.file == f.name_span.file {
                         d = d.note(prev.name_span, "first definition");
                     }
@@ -340,15 +358,22 @@ impl<C> Checker<'_, C> {
                 }
                 if BUILTINS.iter().any(|b| b.0 == f.name) || self.reg.function(&f.name).is_some() {
                     self.diags.push(
-                        Diag::new("impact::name::duplicate", f.name_span, format!("`{}` is already a built-in function", f.name))
-                            .label("shadows a built-in")
-                            .help("choose another name"),
+                        Diag::new(
+                            "impact::name::duplicate",
+                            f.name_span,
+                            format!("`{}` is already a built-in function", f.name),
+                        )
+                        .label("shadows a built-in")
+                        .help("choose another name"),
                     );
                 }
                 let mut seen: Vec<&str> = Vec::new();
                 for (pn, ps) in &f.params {
                     if seen.contains(&pn.as_str()) {
-                        self.diags.push(Diag::new("impact::name::duplicate", *ps, format!("parameter `{pn}` appears twice")).label("repeated parameter"));
+                        self.diags.push(
+                            Diag::new("impact::name::duplicate", *ps, format!("parameter `{pn}` appears twice"))
+                                .label("repeated parameter"),
+                        );
                     }
                     seen.push(pn);
                 }
@@ -419,9 +444,13 @@ impl<C> Checker<'_, C> {
         if let Some(v) = v.value() {
             if !matches!(v, Value::Bool(_)) {
                 self.diags.push(
-                    Diag::new("impact::type::mismatch", e.span, format!("a condition must be true or false, got {}", v.describe()))
-                        .label("not a boolean")
-                        .help("compare it, e.g. `x > 0`"),
+                    Diag::new(
+                        "impact::type::mismatch",
+                        e.span,
+                        format!("a condition must be true or false, got {}", v.describe()),
+                    )
+                    .label("not a boolean")
+                    .help("compare it, e.g. `x > 0`"),
                 );
             }
         }
@@ -473,9 +502,13 @@ impl<C> Checker<'_, C> {
                         dim = Some(*da);
                         if da != db {
                             self.diags.push(
-                                Diag::new("impact::unit::mismatch", from.span.join(to.span), format!("the loop runs from {} to {}", da.describe(), db.describe()))
-                                    .label("bounds of different dimensions")
-                                    .help("both bounds need the same unit"),
+                                Diag::new(
+                                    "impact::unit::mismatch",
+                                    from.span.join(to.span),
+                                    format!("the loop runs from {} to {}", da.describe(), db.describe()),
+                                )
+                                .label("bounds of different dimensions")
+                                .help("both bounds need the same unit"),
                             );
                         }
                     }
@@ -483,7 +516,14 @@ impl<C> Checker<'_, C> {
                         for (v, sp) in [(&a, from.span), (&b, to.span)] {
                             if let Some(v) = v.value() {
                                 if !matches!(v, Value::Num(..)) {
-                                    self.diags.push(Diag::new("impact::type::mismatch", sp, format!("a loop bound must be a number, got {}", v.describe())).label("not a number"));
+                                    self.diags.push(
+                                        Diag::new(
+                                            "impact::type::mismatch",
+                                            sp,
+                                            format!("a loop bound must be a number, got {}", v.describe()),
+                                        )
+                                        .label("not a number"),
+                                    );
                                 }
                             }
                         }
@@ -491,24 +531,38 @@ impl<C> Checker<'_, C> {
                 }
                 if let (Some(d), Some((SV::Exact(Value::Num(_, ds)) | SV::Shape(Value::Num(_, ds)), sp))) = (dim, &st) {
                     if *ds != d {
-                        self.diags.push(Diag::new("impact::unit::mismatch", *sp, format!("the loop step is {} but the bounds are {}", ds.describe(), d.describe())).label("step"));
+                        self.diags.push(
+                            Diag::new(
+                                "impact::unit::mismatch",
+                                *sp,
+                                format!("the loop step is {} but the bounds are {}", ds.describe(), d.describe()),
+                            )
+                            .label("step"),
+                        );
                     }
                 }
                 if let (Some(d), None) = (dim, &st) {
                     if !d.is_none() {
                         self.diags.push(
-                            Diag::new("impact::unit::mismatch", from.span.join(to.span), format!("a loop over {} needs a step", d.describe()))
-                                .label("no step given")
-                                .help(format!("add a third value: `loop {var} (a, b, 1 {})`", d.unit_symbol())),
+                            Diag::new(
+                                "impact::unit::mismatch",
+                                from.span.join(to.span),
+                                format!("a loop over {} needs a step", d.describe()),
+                            )
+                            .label("no step given")
+                            .help(format!("add a third value: `loop {var} (a, b, 1 {})`", d.unit_symbol())),
                         );
                     }
                 }
                 let before = self.env_mut().clone();
                 let after = self.branch(|me| {
-                    me.assign(var, match dim {
-                        Some(d) => SV::Shape(Value::Num(1.0, d)),
-                        None => SV::Unknown,
-                    });
+                    me.assign(
+                        var,
+                        match dim {
+                            Some(d) => SV::Shape(Value::Num(1.0, d)),
+                            None => SV::Unknown,
+                        },
+                    );
                     me.block(body)
                 });
                 self.merge(vec![before, after]);
@@ -606,17 +660,23 @@ impl<C> Checker<'_, C> {
                 let Src::Word(w) = slot.src else { continue };
                 match spec.args[slot.arg].name {
                     "event" if self.reg.event(w).is_none() => {
-                        let mut d = Diag::new("impact::name::unknown_event", slot.span, format!("unknown event `{w}`")).label("no such event");
+                        let mut d = Diag::new("impact::name::unknown_event", slot.span, format!("unknown event `{w}`"))
+                            .label("no such event");
                         let names: Vec<&str> = self.reg.events().map(|e| e.name).collect();
                         d = match did_you_mean(w, names.iter().copied()) {
                             Some(s) => d.help(format!("did you mean `{s}`?")),
                             None if names.is_empty() => d.help("no events are registered by this program"),
-                            None => d.help(format!("events: {}", names.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", "))),
+                            None => d.help(format!(
+                                "events: {}",
+                                names.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ")
+                            )),
                         };
                         self.diags.push(d);
                     }
                     "call" if !self.funs.contains_key(w) => {
-                        let mut d = Diag::new("impact::name::unknown_function", slot.span, format!("unknown function `{w}`")).label("not defined with `fun`");
+                        let mut d =
+                            Diag::new("impact::name::unknown_function", slot.span, format!("unknown function `{w}`"))
+                                .label("not defined with `fun`");
                         if let Some(s) = did_you_mean(w, self.funs.keys().map(String::as_str)) {
                             d = d.help(format!("did you mean `{s}`?"));
                         }
@@ -659,11 +719,15 @@ impl<C> Checker<'_, C> {
             self.diags.push(
                 Diag::new("impact::arg::count", span, format!("`{name}` needs {} argument(s)", f.params.len()))
                     .label("called without arguments")
-                    .help(format!("write `{name}({})`", f.params.iter().map(|p| p.name).collect::<Vec<_>>().join(", "))),
+                    .help(format!(
+                        "write `{name}({})`",
+                        f.params.iter().map(|p| p.name).collect::<Vec<_>>().join(", ")
+                    )),
             );
             return SV::Unknown;
         }
-        let mut d = Diag::new("impact::name::unknown_variable", span, format!("unknown variable `{name}`")).label("never assigned");
+        let mut d = Diag::new("impact::name::unknown_variable", span, format!("unknown variable `{name}`"))
+            .label("never assigned");
         if self.funs.contains_key(name) || BUILTINS.iter().any(|b| b.0 == name) {
             d = d.help(format!("`{name}` is a function: call it as `{name}(...)`"));
         } else if let Some(h) = unit_hint(name) {
@@ -712,20 +776,34 @@ impl<C> Checker<'_, C> {
                 if let Some(f) = self.funs.get(name).cloned() {
                     if f.params.len() != args.len() {
                         self.diags.push(
-                            Diag::new("impact::arg::count", e.span, format!("`{name}` takes {} argument(s), got {}", f.params.len(), args.len()))
-                                .label("wrong number of arguments")
-                                .note(f.name_span, "defined here"),
+                            Diag::new(
+                                "impact::arg::count",
+                                e.span,
+                                format!("`{name}` takes {} argument(s), got {}", f.params.len(), args.len()),
+                            )
+                            .label("wrong number of arguments")
+                            .note(f.name_span, "defined here"),
                         );
                     }
                     return SV::Unknown;
                 }
                 if let Some(b) = BUILTINS.iter().find(|b| b.0 == name) {
                     if args.len() < b.1 || args.len() > b.2 {
-                        let want = if b.2 == usize::MAX { format!("at least {}", b.1) } else if b.1 == b.2 { b.1.to_string() } else { format!("{} to {}", b.1, b.2) };
+                        let want = if b.2 == usize::MAX {
+                            format!("at least {}", b.1)
+                        } else if b.1 == b.2 {
+                            b.1.to_string()
+                        } else {
+                            format!("{} to {}", b.1, b.2)
+                        };
                         self.diags.push(
-                            Diag::new("impact::arg::count", e.span, format!("`{name}` takes {want} argument(s), got {}", args.len()))
-                                .label("wrong number of arguments")
-                                .help(format!("{name}: {}", b.3)),
+                            Diag::new(
+                                "impact::arg::count",
+                                e.span,
+                                format!("`{name}` takes {want} argument(s), got {}", args.len()),
+                            )
+                            .label("wrong number of arguments")
+                            .help(format!("{name}: {}", b.3)),
                         );
                         return SV::Unknown;
                     }
@@ -739,8 +817,12 @@ impl<C> Checker<'_, C> {
                 if let Some(f) = self.reg.function(name) {
                     if f.params.len() != args.len() {
                         self.diags.push(
-                            Diag::new("impact::arg::count", e.span, format!("`{name}` takes {} argument(s), got {}", f.params.len(), args.len()))
-                                .label("wrong number of arguments"),
+                            Diag::new(
+                                "impact::arg::count",
+                                e.span,
+                                format!("`{name}` takes {} argument(s), got {}", f.params.len(), args.len()),
+                            )
+                            .label("wrong number of arguments"),
                         );
                         return SV::Unknown;
                     }
@@ -748,7 +830,10 @@ impl<C> Checker<'_, C> {
                         if let Some(val) = v.value() {
                             let spec = ArgSpec::positional(p.name, p.kind, "");
                             if let Err(err) = convert(name, &spec, &p.kind, val, a.span) {
-                                if err.code.starts_with("impact::unit::") || err.code == "impact::arg::kind" || matches!(v, SV::Exact(_)) {
+                                if err.code.starts_with("impact::unit::")
+                                    || err.code == "impact::arg::kind"
+                                    || matches!(v, SV::Exact(_))
+                                {
                                     self.diags.push(err.to_diag(a.span));
                                 }
                             }
@@ -756,9 +841,12 @@ impl<C> Checker<'_, C> {
                     }
                     return shape_of(&f.returns);
                 }
-                let mut d = Diag::new("impact::name::unknown_function", *name_span, format!("unknown function `{name}`")).label("not defined");
+                let mut d =
+                    Diag::new("impact::name::unknown_function", *name_span, format!("unknown function `{name}`"))
+                        .label("not defined");
                 if self.reg.command(name).is_some() {
-                    d = d.help(format!("`{name}` is a command: write `{name} value ...` with a space, not parentheses"));
+                    d = d
+                        .help(format!("`{name}` is a command: write `{name} value ...` with a space, not parentheses"));
                 } else {
                     let mut cands: Vec<&str> = self.funs.keys().map(String::as_str).collect();
                     cands.extend(BUILTINS.iter().map(|b| b.0));
@@ -782,8 +870,16 @@ impl<C> Checker<'_, C> {
                             if let Some(d0) = dim {
                                 if d0 != *d {
                                     self.diags.push(
-                                        Diag::new("impact::unit::mismatch", p.span, format!("vector components must share one dimension: {} and {}", d0.describe(), d.describe()))
-                                            .label("differs from the first component"),
+                                        Diag::new(
+                                            "impact::unit::mismatch",
+                                            p.span,
+                                            format!(
+                                                "vector components must share one dimension: {} and {}",
+                                                d0.describe(),
+                                                d.describe()
+                                            ),
+                                        )
+                                        .label("differs from the first component"),
                                     );
                                     return SV::Unknown;
                                 }
@@ -791,7 +887,14 @@ impl<C> Checker<'_, C> {
                             dim = Some(*d);
                         }
                         Some(other) => {
-                            self.diags.push(Diag::new("impact::type::mismatch", p.span, format!("a vector component must be a number, got {}", other.describe())).label("not a number"));
+                            self.diags.push(
+                                Diag::new(
+                                    "impact::type::mismatch",
+                                    p.span,
+                                    format!("a vector component must be a number, got {}", other.describe()),
+                                )
+                                .label("not a number"),
+                            );
                             return SV::Unknown;
                         }
                         None => all_known = false,
@@ -846,15 +949,26 @@ impl<C> Checker<'_, C> {
                 match (bv.value(), iv.value()) {
                     (Some(Value::List(l)), Some(Value::Num(x, d))) => {
                         if !d.is_none() {
-                            self.diags.push(Diag::new("impact::type::mismatch", i.span, format!("an index must be a whole number, got {}", d.describe())).label("bad index"));
+                            self.diags.push(
+                                Diag::new(
+                                    "impact::type::mismatch",
+                                    i.span,
+                                    format!("an index must be a whole number, got {}", d.describe()),
+                                )
+                                .label("bad index"),
+                            );
                             return SV::Unknown;
                         }
                         if let (SV::Exact(_), SV::Exact(_)) = (&bv, &iv) {
                             if x.fract() != 0.0 || *x < 1.0 || *x > l.len() as f64 {
                                 self.diags.push(
-                                    Diag::new("impact::index::out_of_range", i.span, format!("index {} is outside 1..={}", crate::value::fmt_number(*x), l.len()))
-                                        .label("out of range")
-                                        .help("lists are indexed from 1, like FISH arrays"),
+                                    Diag::new(
+                                        "impact::index::out_of_range",
+                                        i.span,
+                                        format!("index {} is outside 1..={}", crate::value::fmt_number(*x), l.len()),
+                                    )
+                                    .label("out of range")
+                                    .help("lists are indexed from 1, like FISH arrays"),
                                 );
                                 return SV::Unknown;
                             }
@@ -864,7 +978,10 @@ impl<C> Checker<'_, C> {
                     }
                     (Some(Value::Vec3(_, d)), Some(Value::Num(..))) => SV::Shape(Value::Num(1.0, *d)),
                     (Some(other), Some(_)) if !matches!(other, Value::List(_) | Value::Vec3(..)) => {
-                        self.diags.push(Diag::new("impact::type::mismatch", b.span, format!("cannot index {}", other.describe())).label("not a list"));
+                        self.diags.push(
+                            Diag::new("impact::type::mismatch", b.span, format!("cannot index {}", other.describe()))
+                                .label("not a list"),
+                        );
                         SV::Unknown
                     }
                     _ => SV::Unknown,
@@ -895,7 +1012,13 @@ impl<C> Checker<'_, C> {
                             }
                         }
                         let r = binary(*op, x, y);
-                        let span = if matches!(op, BinOp::Div | BinOp::Rem) && matches!(&r, Err(er) if er.code == "impact::math::division_by_zero") { b.span } else { e.span };
+                        let span = if matches!(op, BinOp::Div | BinOp::Rem)
+                            && matches!(&r, Err(er) if er.code == "impact::math::division_by_zero")
+                        {
+                            b.span
+                        } else {
+                            e.span
+                        };
                         self.op_result(r, exact, span)
                     }
                     _ => SV::Unknown,

@@ -65,7 +65,11 @@ impl Diag {
         let related = groups
             .iter()
             .map(|(site, n)| {
-                let msg = if *n == 1 { "called from here".to_string() } else { format!("called from here ({n} times, recursively)") };
+                let msg = if *n == 1 {
+                    "called from here".to_string()
+                } else {
+                    format!("called from here ({n} times, recursively)")
+                };
                 Diag::new(self.code, *site, msg).label("in this call").resolve(sources)
             })
             .collect();
@@ -127,11 +131,9 @@ pub struct Diagnostic {
 impl Diagnostic {
     /// Render with miette's graphical handler, unicode without colour, at a fixed width.
     pub fn render_plain(&self, width: usize) -> String {
-        let handler = miette::GraphicalReportHandler::new_themed(
-            miette::GraphicalTheme::unicode_nocolor(),
-        )
-        .with_width(width)
-        .with_links(false);
+        let handler = miette::GraphicalReportHandler::new_themed(miette::GraphicalTheme::unicode_nocolor())
+            .with_width(width)
+            .with_links(false);
         let mut out = String::new();
         if handler.render_report(&mut out, self).is_err() {
             out = format!("{}: {}", self.code, self.message);

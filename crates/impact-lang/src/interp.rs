@@ -2,12 +2,14 @@
 //! hands commands to their registry handlers with typed arguments.
 
 use crate::ast::{BinOp, Expr, ExprKind, FunDef, Program, Stmt, StmtKind, UnOp};
-use crate::bind::{bind, choice, convert, resolve, split_unit_keys, unit_key_help, zero_arg, Src};
+use crate::bind::{Src, bind, choice, convert, resolve, split_unit_keys, unit_key_help, zero_arg};
 use crate::diagnostics::Diag;
-use crate::loader::{load_root, Programs};
-use crate::registry::{ArgKind, ArgSpec, ArgValue, Args, CommandSpec, DeferredExpr, Registry, RuntimeError, ScriptError};
+use crate::loader::{Programs, load_root};
+use crate::registry::{
+    ArgKind, ArgSpec, ArgValue, Args, CommandSpec, DeferredExpr, Registry, RuntimeError, ScriptError,
+};
 use crate::span::{FileId, SourceMap, Span};
-use crate::value::{binary, call_builtin, unary, unit_component, Value, BUILTINS};
+use crate::value::{BUILTINS, Value, binary, call_builtin, unary, unit_component};
 use std::cell::RefCell;
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -120,7 +122,8 @@ impl<C> Interpreter<C> {
     /// Parse, check and run a script file.
     pub fn run_file(&mut self, path: &Path) -> Result<(), ScriptError> {
         let name = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|e| ScriptError { diagnostics: vec![crate::check::unreadable(&mut self.sources, path, &e)] })?;
+        let bytes = std::fs::read(path)
+            .map_err(|e| ScriptError { diagnostics: vec![crate::check::unreadable(&mut self.sources, path, &e)] })?;
         self.run_bytes(&name, Some(path), &bytes)
     }
 
@@ -133,10 +136,13 @@ impl<C> Interpreter<C> {
         let mut diags = Vec::new();
         let mut programs = Programs::new();
         let root = load_root(&mut self.sources, &mut programs, name, path, bytes, &mut diags);
-        let preset: BTreeMap<String, crate::check::Preset> = self.globals.iter().map(|(k, v)| (k.clone(), crate::check::Preset::of(v))).collect();
+        let preset: BTreeMap<String, crate::check::Preset> =
+            self.globals.iter().map(|(k, v)| (k.clone(), crate::check::Preset::of(v))).collect();
         let known: Vec<std::sync::Arc<FunDef>> = self.functions.values().cloned().collect();
         let (reg, sources, progs) = (&*self.registry, &self.sources, &programs);
-        diags.extend(crate::check::on_big_stack(move || crate::check::check_programs(reg, sources, progs, root, &preset, &known)));
+        diags.extend(crate::check::on_big_stack(move || {
+            crate::check::check_programs(reg, sources, progs, root, &preset, &known)
+        }));
         crate::check::sort_diags(&mut diags, &self.sources);
         crate::check::cap_diags(&mut diags);
         if !diags.is_empty() {
@@ -162,9 +168,12 @@ impl<C> Interpreter<C> {
     /// Call every function registered with `on EVENT call f`, in registration order.
     /// A callback takes either no parameters or exactly `args.len()`.
     pub fn fire(&mut self, event: &str, args: &[Value]) -> Result<(), RuntimeError> {
-        let subs: Vec<(String, Span)> = self.callbacks.iter().filter(|c| c.event == event).map(|c| (c.function.clone(), c.site)).collect();
+        let subs: Vec<(String, Span)> =
+            self.callbacks.iter().filter(|c| c.event == event).map(|c| (c.function.clone(), c.site)).collect();
         for (f, site) in subs {
-            let def = self.functions.get(&f).cloned().ok_or_else(|| RuntimeError::new("impact::name::unknown_function", format!("callback `{f}` does not exist")).at(site))?;
+            let def = self.functions.get(&f).cloned().ok_or_else(|| {
+                RuntimeError::new("impact::name::unknown_function", format!("callback `{f}` does not exist")).at(site)
+            })?;
             let given: Vec<Value> = if def.params.is_empty() { Vec::new() } else { args.to_vec() };
             if given.len() != def.params.len() {
                 return Err(RuntimeError::new(
@@ -215,7 +224,10 @@ impl<C> Interpreter<C> {
                 if indices.is_empty() {
                     self.assign(target, v);
                 } else {
-                    let idx = indices.iter().map(|i| Ok((self.eval(i)?, i.span))).collect::<Result<Vec<_>, RuntimeError>>()?;
+                    let idx = indices
+                        .iter()
+                        .map(|i| Ok((self.eval(i)?, i.span)))
+                        .collect::<Result<Vec<_>, RuntimeError>>()?;
                     let mut cur = self.lookup(target).cloned().ok_or_else(|| unassigned(target, *target_span))?;
                     set_index(&mut cur, &idx, v)?;
                     self.assign(target, cur);
@@ -255,7 +267,10 @@ impl<C> Interpreter<C> {
                 let (a, da) = self.number(from)?;
                 let (b, db) = self.number(to)?;
                 if da != db {
-                    return Err(RuntimeError::from_op(crate::value::binary(BinOp::Lt, &Value::Num(a, da), &Value::Num(b, db)).unwrap_err(), from.span.join(to.span)));
+                    return Err(RuntimeError::from_op(
+                        crate::value::binary(BinOp::Lt, &Value::Num(a, da), &Value::Num(b, db)).unwrap_err(),
+                        from.span.join(to.span),
+                    ));
                 }
                 let (st, ds) = match step {
                     Some(e) => self.number(e)?,
@@ -263,11 +278,18 @@ impl<C> Interpreter<C> {
                 };
                 if ds != da {
                     let e = step.as_ref().map(|e| e.span).unwrap_or(from.span);
-                    return Err(RuntimeError::new("impact::unit::mismatch", format!("the loop step is {} but the bounds are {}", ds.describe(), da.describe())).with_label("step").at(e));
+                    return Err(RuntimeError::new(
+                        "impact::unit::mismatch",
+                        format!("the loop step is {} but the bounds are {}", ds.describe(), da.describe()),
+                    )
+                    .with_label("step")
+                    .at(e));
                 }
                 if st == 0.0 {
                     let e = step.as_ref().map(|e| e.span).unwrap_or(from.span);
-                    return Err(RuntimeError::new("impact::math::domain", "a loop step of zero never ends").with_label("zero step").at(e));
+                    return Err(RuntimeError::new("impact::math::domain", "a loop step of zero never ends")
+                        .with_label("zero step")
+                        .at(e));
                 }
                 // Count iterations up front (FISH semantics: bounds inclusive), so float steps
                 // cannot drift past the end.
@@ -348,7 +370,13 @@ impl<C> Interpreter<C> {
         })
     }
 
-    fn slot_value(&mut self, spec: &CommandSpec<C>, a: &ArgSpec, src: &Src, span: Span) -> Result<ArgValue, RuntimeError> {
+    fn slot_value(
+        &mut self,
+        spec: &CommandSpec<C>,
+        a: &ArgSpec,
+        src: &Src,
+        span: Span,
+    ) -> Result<ArgValue, RuntimeError> {
         match src {
             Src::Flag => Ok(ArgValue::Flag(true)),
             Src::Word(w) => match a.kind {
@@ -403,17 +431,24 @@ impl<C> Interpreter<C> {
     fn truth(&mut self, e: &Expr) -> Result<bool, RuntimeError> {
         match self.eval(e)? {
             Value::Bool(b) => Ok(b),
-            other => Err(RuntimeError::new("impact::type::mismatch", format!("a condition must be a boolean, got {}", other.describe()))
-                .with_label("not true or false")
-                .with_help("compare it, e.g. `x > 0`")
-                .at(e.span)),
+            other => Err(RuntimeError::new(
+                "impact::type::mismatch",
+                format!("a condition must be a boolean, got {}", other.describe()),
+            )
+            .with_label("not true or false")
+            .with_help("compare it, e.g. `x > 0`")
+            .at(e.span)),
         }
     }
 
     fn number(&mut self, e: &Expr) -> Result<(f64, crate::units::Dim), RuntimeError> {
         match self.eval(e)? {
             Value::Num(v, d) => Ok((v, d)),
-            other => Err(RuntimeError::new("impact::type::mismatch", format!("expected a number, got {}", other.describe())).with_label("not a number").at(e.span)),
+            other => {
+                Err(RuntimeError::new("impact::type::mismatch", format!("expected a number, got {}", other.describe()))
+                    .with_label("not a number")
+                    .at(e.span))
+            }
         }
     }
 
@@ -447,20 +482,32 @@ impl<C> Interpreter<C> {
                 }
                 if let Some(def) = self.functions.get(name).cloned() {
                     if def.params.len() != vals.len() {
-                        return Err(RuntimeError::new("impact::arg::count", format!("`{name}` takes {} arguments, got {}", def.params.len(), vals.len())).at(e.span));
+                        return Err(RuntimeError::new(
+                            "impact::arg::count",
+                            format!("`{name}` takes {} arguments, got {}", def.params.len(), vals.len()),
+                        )
+                        .at(e.span));
                     }
                     return self.call_user(&def, vals, e.span);
                 }
                 if let Some(b) = BUILTINS.iter().find(|b| b.0 == name) {
                     if vals.len() < b.1 || vals.len() > b.2 {
-                        return Err(RuntimeError::new("impact::arg::count", format!("`{name}` takes {} arguments, got {}", b.1, vals.len())).at(e.span));
+                        return Err(RuntimeError::new(
+                            "impact::arg::count",
+                            format!("`{name}` takes {} arguments, got {}", b.1, vals.len()),
+                        )
+                        .at(e.span));
                     }
                     return op(call_builtin(name, &vals), e.span);
                 }
                 let reg = self.registry.clone();
                 if let Some(f) = reg.function(name) {
                     if f.params.len() != vals.len() {
-                        return Err(RuntimeError::new("impact::arg::count", format!("`{name}` takes {} arguments, got {}", f.params.len(), vals.len())).at(e.span));
+                        return Err(RuntimeError::new(
+                            "impact::arg::count",
+                            format!("`{name}` takes {} arguments, got {}", f.params.len(), vals.len()),
+                        )
+                        .at(e.span));
                     }
                     for (p, (v, a)) in f.params.iter().zip(vals.iter().zip(args)) {
                         let spec = ArgSpec::positional(p.name, p.kind, "");
@@ -469,7 +516,8 @@ impl<C> Interpreter<C> {
                     let run = f.run;
                     return run(&mut self.host, &vals, e.span).map_err(|x| locate(x, e.span));
                 }
-                Err(RuntimeError::new("impact::name::unknown_function", format!("unknown function `{name}`")).at(*name_span))
+                Err(RuntimeError::new("impact::name::unknown_function", format!("unknown function `{name}`"))
+                    .at(*name_span))
             }
             ExprKind::Vector(parts) => {
                 let mut xs = [0.0; 3];
@@ -478,7 +526,16 @@ impl<C> Interpreter<C> {
                     let (v, d) = self.number(p)?;
                     if let Some(d0) = dim {
                         if d0 != d {
-                            return Err(RuntimeError::new("impact::unit::mismatch", format!("vector components must share one dimension: {} and {}", crate::units::Dim::describe(d0), d.describe())).with_label("differs from the first component").at(p.span));
+                            return Err(RuntimeError::new(
+                                "impact::unit::mismatch",
+                                format!(
+                                    "vector components must share one dimension: {} and {}",
+                                    crate::units::Dim::describe(d0),
+                                    d.describe()
+                                ),
+                            )
+                            .with_label("differs from the first component")
+                            .at(p.span));
                         }
                     }
                     dim = Some(d);
@@ -532,10 +589,13 @@ impl<C> Interpreter<C> {
 
     fn call_user(&mut self, def: &std::sync::Arc<FunDef>, args: Vec<Value>, site: Span) -> Result<Value, RuntimeError> {
         if self.frames.len() >= MAX_CALL_DEPTH {
-            return Err(RuntimeError::new("impact::runtime::recursion", format!("functions are nested more than {MAX_CALL_DEPTH} calls deep"))
-                .with_label(format!("call to `{}`", def.name))
-                .with_help("does the recursion have a base case?")
-                .at(site));
+            return Err(RuntimeError::new(
+                "impact::runtime::recursion",
+                format!("functions are nested more than {MAX_CALL_DEPTH} calls deep"),
+            )
+            .with_label(format!("call to `{}`", def.name))
+            .with_help("does the recursion have a base case?")
+            .at(site));
         }
         let locals = def.params.iter().map(|(n, _)| n.clone()).zip(args).collect();
         self.frames.push(Frame { locals, globals: Vec::new() });
@@ -581,13 +641,21 @@ fn list_index(list_len: usize, i: &Value, span: Span) -> Result<usize, RuntimeEr
             if *x >= 1.0 && *x <= list_len as f64 {
                 Ok(*x as usize - 1)
             } else {
-                Err(RuntimeError::new("impact::index::out_of_range", format!("index {} is outside 1..={list_len}", crate::value::fmt_number(*x)))
-                    .with_label("out of range")
-                    .with_help("lists are indexed from 1, like FISH arrays")
-                    .at(span))
+                Err(RuntimeError::new(
+                    "impact::index::out_of_range",
+                    format!("index {} is outside 1..={list_len}", crate::value::fmt_number(*x)),
+                )
+                .with_label("out of range")
+                .with_help("lists are indexed from 1, like FISH arrays")
+                .at(span))
             }
         }
-        other => Err(RuntimeError::new("impact::type::mismatch", format!("an index must be a whole number, got {}", other.describe())).with_label("bad index").at(span)),
+        other => Err(RuntimeError::new(
+            "impact::type::mismatch",
+            format!("an index must be a whole number, got {}", other.describe()),
+        )
+        .with_label("bad index")
+        .at(span)),
     }
 }
 
@@ -595,7 +663,9 @@ fn get_index(b: &Value, i: &Value, span: Span) -> Result<Value, RuntimeError> {
     match b {
         Value::List(l) => Ok(l[list_index(l.len(), i, span)?].clone()),
         Value::Vec3(v, d) => Ok(Value::Num(v[list_index(3, i, span)?], *d)),
-        other => Err(RuntimeError::new("impact::type::mismatch", format!("cannot index {}", other.describe())).with_label("not a list").at(span)),
+        other => Err(RuntimeError::new("impact::type::mismatch", format!("cannot index {}", other.describe()))
+            .with_label("not a list")
+            .at(span)),
     }
 }
 
@@ -609,7 +679,9 @@ fn set_index(cur: &mut Value, idx: &[(Value, Span)], v: Value) -> Result<(), Run
             let k = list_index(l.len(), i, *span)?;
             set_index(&mut Rc::make_mut(l)[k], rest, v)
         }
-        other => Err(RuntimeError::new("impact::type::mismatch", format!("cannot index {}", other.describe())).with_label("not a list").at(*span)),
+        other => Err(RuntimeError::new("impact::type::mismatch", format!("cannot index {}", other.describe()))
+            .with_label("not a list")
+            .at(*span)),
     }
 }
 
@@ -625,17 +697,22 @@ fn cmd_assert<C>(_it: &mut Interpreter<C>, args: &Args) -> Result<(), RuntimeErr
         return Ok(());
     }
     let msg = args.opt_str("message").unwrap_or("assertion failed");
-    Err(RuntimeError::new("impact::runtime::assert", format!("assertion failed: {msg}")).with_label("this is false").at(args.span("condition")))
+    Err(RuntimeError::new("impact::runtime::assert", format!("assertion failed: {msg}"))
+        .with_label("this is false")
+        .at(args.span("condition")))
 }
 
 fn cmd_on<C>(it: &mut Interpreter<C>, args: &Args) -> Result<(), RuntimeError> {
     let event = args.name("event");
     let function = args.name("call");
     if it.registry.event(event).is_none() {
-        return Err(RuntimeError::new("impact::name::unknown_event", format!("unknown event `{event}`")).at(args.span("event")));
+        return Err(
+            RuntimeError::new("impact::name::unknown_event", format!("unknown event `{event}`")).at(args.span("event"))
+        );
     }
     if !it.functions.contains_key(function) {
-        return Err(RuntimeError::new("impact::name::unknown_function", format!("unknown function `{function}`")).at(args.span("call")));
+        return Err(RuntimeError::new("impact::name::unknown_function", format!("unknown function `{function}`"))
+            .at(args.span("call")));
     }
     it.callbacks.push(Callback { event: event.to_string(), function: function.to_string(), site: args.command_span() });
     Ok(())
@@ -645,7 +722,9 @@ pub(crate) fn register_language_commands<C>(r: &mut Registry<C>) {
     r.add_command(CommandSpec {
         path: "print",
         doc: "Print values separated by spaces (numbers in SI with their unit).",
-        args: vec![ArgSpec::positional("values", ArgKind::Any, "values to print, separated by spaces or commas").repeated()],
+        args: vec![
+            ArgSpec::positional("values", ArgKind::Any, "values to print, separated by spaces or commas").repeated(),
+        ],
         run: cmd_print::<C>,
     });
     r.add_command(CommandSpec {

@@ -20,13 +20,13 @@ pub mod span;
 pub mod units;
 pub mod value;
 
-pub use check::{check_bytes, check_bytes_here, check_file, check_source, MAX_DIAGNOSTICS};
-pub use diagnostics::{Diagnostic, CODES};
-pub use interp::{Interpreter, SharedBuffer, MAX_CALL_DEPTH};
+pub use check::{MAX_DIAGNOSTICS, check_bytes, check_bytes_here, check_file, check_source};
+pub use diagnostics::{CODES, Diagnostic};
+pub use interp::{Interpreter, MAX_CALL_DEPTH, SharedBuffer};
 pub use registry::{
     ArgKind, ArgSpec, ArgValue, Args, CommandFn, CommandSpec, DeferredExpr, EventSpec, FunctionSpec, HostFn, ParamSpec,
     Registry, RuntimeError, ScriptError,
 };
 pub use span::{SourceMap, Span};
-pub use units::{parse_unit, unit_table, Dim, Unit};
+pub use units::{Dim, Unit, parse_unit, unit_table};
 pub use value::Value;

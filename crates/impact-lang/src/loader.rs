@@ -19,9 +19,13 @@ pub(crate) fn decode(bytes: &[u8], file: FileId, diags: &mut Vec<Diag>) -> Strin
         Err(e) => {
             let at = e.valid_up_to();
             diags.push(
-                Diag::new("impact::parse::encoding", Span::new(file, at, at + 1), format!("the file is not valid UTF-8 (byte {at})"))
-                    .label("invalid byte here")
-                    .help("save the script as UTF-8 text; is this a binary file?"),
+                Diag::new(
+                    "impact::parse::encoding",
+                    Span::new(file, at, at + 1),
+                    format!("the file is not valid UTF-8 (byte {at})"),
+                )
+                .label("invalid byte here")
+                .help("save the script as UTF-8 text; is this a binary file?"),
             );
             String::from_utf8_lossy(bytes).into_owned()
         }
@@ -46,10 +50,21 @@ pub(crate) fn load_root(
     id
 }
 
-fn load_program(sources: &mut SourceMap, programs: &mut Programs, id: FileId, stack: &mut Vec<FileId>, diags: &mut Vec<Diag>) {
+fn load_program(
+    sources: &mut SourceMap,
+    programs: &mut Programs,
+    id: FileId,
+    stack: &mut Vec<FileId>,
+    diags: &mut Vec<Diag>,
+) {
     let text = sources.get(id).text.clone();
     let mut prog = parse_program(id, &text, diags);
-    let base_dir = sources.get(id).path.as_ref().and_then(|p| p.parent().map(Path::to_path_buf)).unwrap_or_else(|| PathBuf::from("."));
+    let base_dir = sources
+        .get(id)
+        .path
+        .as_ref()
+        .and_then(|p| p.parent().map(Path::to_path_buf))
+        .unwrap_or_else(|| PathBuf::from("."));
     for st in prog.stmts.iter_mut() {
         let StmtKind::Include { path, path_span, file } = &mut st.kind else { continue };
         let target = base_dir.join(&*path);
@@ -66,11 +81,19 @@ fn load_program(sources: &mut SourceMap, programs: &mut Programs, id: FileId, st
         };
         if let Some(existing) = sources.find_path(&canon) {
             if let Some(pos) = stack.iter().position(|&f| f == existing) {
-                let chain: Vec<String> = stack[pos..].iter().map(|&f| sources.get(f).name.clone()).chain([sources.get(existing).name.clone()]).collect();
+                let chain: Vec<String> = stack[pos..]
+                    .iter()
+                    .map(|&f| sources.get(f).name.clone())
+                    .chain([sources.get(existing).name.clone()])
+                    .collect();
                 diags.push(
-                    Diag::new("impact::include::cycle", *path_span, format!("`{path}` is already being included: the includes form a cycle"))
-                        .label("this include closes the cycle")
-                        .help(chain.join(" -> ")),
+                    Diag::new(
+                        "impact::include::cycle",
+                        *path_span,
+                        format!("`{path}` is already being included: the includes form a cycle"),
+                    )
+                    .label("this include closes the cycle")
+                    .help(chain.join(" -> ")),
                 );
                 continue;
             }
@@ -88,7 +111,10 @@ fn load_program(sources: &mut SourceMap, programs: &mut Programs, id: FileId, st
                 continue;
             }
         };
-        let name = Path::new(&sources.get(id).name).parent().map(|p| p.join(&*path).display().to_string()).unwrap_or_else(|| path.clone());
+        let name = Path::new(&sources.get(id).name)
+            .parent()
+            .map(|p| p.join(&*path).display().to_string())
+            .unwrap_or_else(|| path.clone());
         let new_id = sources.add(name.clone(), Some(canon.clone()), Arc::from(""));
         let text = decode(&bytes, new_id, diags);
         sources.set_text(new_id, &text);

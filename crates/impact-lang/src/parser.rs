@@ -4,9 +4,9 @@
 use crate::ast::{BinOp, Expr, ExprKind, UnOp, WrittenUnit};
 use crate::diagnostics::Diag;
 use crate::span::{FileId, Span};
-use crate::units::{parse_unit, Dim};
-use pest::iterators::Pair;
+use crate::units::{Dim, parse_unit};
 use pest::Parser as _;
+use pest::iterators::Pair;
 use std::sync::Arc;
 
 #[derive(pest_derive::Parser)]
@@ -23,7 +23,11 @@ pub const MAX_EXPR_DEPTH: usize = 128;
 #[derive(Debug, Clone, PartialEq)]
 pub enum Line {
     Empty,
-    FunHead { name: String, name_span: Span, params: Vec<(String, Span)> },
+    FunHead {
+        name: String,
+        name_span: Span,
+        params: Vec<(String, Span)>,
+    },
     EndFun,
     Return(Option<Expr>),
     If(Expr),
@@ -31,13 +35,27 @@ pub enum Line {
     Else,
     EndIf,
     LoopWhile(Expr),
-    LoopRange { var: String, var_span: Span, from: Expr, to: Expr, step: Option<Expr> },
+    LoopRange {
+        var: String,
+        var_span: Span,
+        from: Expr,
+        to: Expr,
+        step: Option<Expr>,
+    },
     EndLoop,
     Break,
     Continue,
-    Include { path: String, path_span: Span },
+    Include {
+        path: String,
+        path_span: Span,
+    },
     Global(Vec<(String, Span)>),
-    Assign { target: String, target_span: Span, indices: Vec<Expr>, value: Expr },
+    Assign {
+        target: String,
+        target_span: Span,
+        indices: Vec<Expr>,
+        value: Expr,
+    },
     Command(Vec<Expr>),
     /// A bare call run for its effect.
     Call(Expr),
@@ -113,8 +131,11 @@ impl Scan {
                         self.reported_depth = true;
                         self.bad = true;
                         diags.push(
-                            Diag::new("impact::parse::nesting", Span::new(file, base + i, base + i + 1),
-                                format!("brackets are nested more than {MAX_BRACKET_DEPTH} deep"))
+                            Diag::new(
+                                "impact::parse::nesting",
+                                Span::new(file, base + i, base + i + 1),
+                                format!("brackets are nested more than {MAX_BRACKET_DEPTH} deep"),
+                            )
                             .label("this bracket is too deep")
                             .help("split the expression into variables"),
                         );
@@ -128,8 +149,11 @@ impl Scan {
                             if !self.bad {
                                 let close = if o == '(' { ')' } else { ']' };
                                 diags.push(
-                                    Diag::new("impact::parse::unmatched", Span::new(file, base + i, base + i + 1),
-                                        format!("`{c}` does not match the open `{o}`"))
+                                    Diag::new(
+                                        "impact::parse::unmatched",
+                                        Span::new(file, base + i, base + i + 1),
+                                        format!("`{c}` does not match the open `{o}`"),
+                                    )
                                     .label(format!("expected `{close}` here"))
                                     .note(Span::new(file, at, at + 1), "opened here"),
                                 );
@@ -139,8 +163,11 @@ impl Scan {
                         None => {
                             if !self.bad {
                                 diags.push(
-                                    Diag::new("impact::parse::unmatched", Span::new(file, base + i, base + i + 1),
-                                        format!("`{c}` closes nothing"))
+                                    Diag::new(
+                                        "impact::parse::unmatched",
+                                        Span::new(file, base + i, base + i + 1),
+                                        format!("`{c}` closes nothing"),
+                                    )
                                     .label("no open bracket before this")
                                     .help(format!("remove it, or add the missing `{want}`")),
                                 );
@@ -155,8 +182,11 @@ impl Scan {
         if let Some((q, at)) = in_str {
             if !self.bad {
                 diags.push(
-                    Diag::new("impact::parse::unclosed", Span::new(file, base + at, base + text.trim_end().len().max(at + 1)),
-                        "this string is never closed")
+                    Diag::new(
+                        "impact::parse::unclosed",
+                        Span::new(file, base + at, base + text.trim_end().len().max(at + 1)),
+                        "this string is never closed",
+                    )
                     .label("the string starts here and runs to the end of the line")
                     .help(format!("add a closing {q} (strings cannot span lines)")),
                 );
@@ -173,7 +203,11 @@ impl Scan {
             if let Some(&(o, at)) = self.stack.first() {
                 let close = if o == '(' { ')' } else { ']' };
                 let n = self.stack.len();
-                let what = if n == 1 { format!("this `{o}` is never closed") } else { format!("{n} brackets are never closed; the first is this `{o}`") };
+                let what = if n == 1 {
+                    format!("this `{o}` is never closed")
+                } else {
+                    format!("{n} brackets are never closed; the first is this `{o}`")
+                };
                 diags.push(
                     Diag::new("impact::parse::unclosed", Span::new(file, at, at + 1), what)
                         .label("opened here")
@@ -212,8 +246,8 @@ fn rule_words(rule: Rule) -> &'static str {
     use Rule::*;
     match rule {
         EOI => "the end of the line",
-        expr | operand | postfix | quantity | number | string | name | call | tuple | group | list
-        | true_lit | false_lit | none_lit | cmd_operand | prefix | neg | pos | not => "a value",
+        expr | operand | postfix | quantity | number | string | name | call | tuple | group | list | true_lit
+        | false_lit | none_lit | cmd_operand | prefix | neg | pos | not => "a value",
         cmd_arg => "an argument",
         pow | mul | div | rem | add | sub | eq | ne | le | ge | lt | gt | and | or => "an operator",
         assign_op => "`=`",
@@ -226,9 +260,9 @@ fn rule_words(rule: Rule) -> &'static str {
         kw_if | kw_else | kw_endif | kw_loop | kw_while | kw_endloop | kw_fun | kw_endfun | kw_return | kw_include
         | kw_define | kw_global | kw_break | kw_continue => "a statement",
         keyword => "a name",
-        fun_head | endfun | return_stmt | if_head | else_if | else_stmt | endif | loop_while | loop_range
-        | endloop | break_stmt | continue_stmt | include_stmt | global_stmt | assignment | command | call_stmt
-        | statement | lvalue => "a statement",
+        fun_head | endfun | return_stmt | if_head | else_if | else_stmt | endif | loop_while | loop_range | endloop
+        | break_stmt | continue_stmt | include_stmt | global_stmt | assignment | command | call_stmt | statement
+        | lvalue => "a statement",
         _ => "something else",
     }
 }
@@ -240,7 +274,8 @@ fn describe_found(text: &str, pos: usize) -> String {
         Some(' ') | Some('\t') => "a space".to_string(),
         Some(c) if c.is_control() => format!("the control character U+{:04X}", c as u32),
         Some(c) if c.is_alphanumeric() || c == '_' => {
-            let w: String = rest.chars().take_while(|c| c.is_alphanumeric() || *c == '_' || *c == '.').take(20).collect();
+            let w: String =
+                rest.chars().take_while(|c| c.is_alphanumeric() || *c == '_' || *c == '.').take(20).collect();
             format!("`{w}`")
         }
         Some(c) => format!("`{c}`"),
@@ -277,12 +312,21 @@ fn pest_error(file: FileId, base: usize, text: &str, e: pest::error::Error<Rule>
         .label(if expected_text.is_empty() { "here".to_string() } else { format!("expected {expected_text}") });
     let rest = &text[pos.min(text.len())..];
     let trimmed = text.trim_start();
-    if rest.starts_with('=') && !rest.starts_with("==") && pos > 0 && !text[..pos].contains('=') && expected.contains(&"an operator") {
+    if rest.starts_with('=')
+        && !rest.starts_with("==")
+        && pos > 0
+        && !text[..pos].contains('=')
+        && expected.contains(&"an operator")
+    {
         d = d.help("to compare two values use `==`; `=` only assigns at the start of a line");
     } else if pos == text.len() - trimmed.len() && trimmed.starts_with(|c: char| c.is_ascii_digit()) {
         d = d.help("a line starts with a command, an assignment (`x = ...`) or a keyword such as `if` or `loop`");
-    } else if rest.starts_with(['-', '+']) || (rest.starts_with([' ', '\t']) && text[..pos.min(text.len())].ends_with(['-', '+', '*', '/', '^'])) {
-        d = d.help("write an operator either tight (`a-b`) or with spaces on both sides (`a - b`); `a -b` is two arguments");
+    } else if rest.starts_with(['-', '+'])
+        || (rest.starts_with([' ', '\t']) && text[..pos.min(text.len())].ends_with(['-', '+', '*', '/', '^']))
+    {
+        d = d.help(
+            "write an operator either tight (`a-b`) or with spaces on both sides (`a - b`); `a -b` is two arguments",
+        );
     } else if rest.starts_with(|c: char| c.is_control() || !c.is_ascii()) {
         d = d.help("scripts are plain text; this character cannot appear outside a string or comment");
     }
@@ -374,7 +418,9 @@ impl Builder {
                 let mut items = Vec::new();
                 for part in it {
                     match part.as_rule() {
-                        Rule::cmd_word => items.push(Expr { kind: ExprKind::Var(part.as_str().to_string()), span: self.span(&part) }),
+                        Rule::cmd_word => {
+                            items.push(Expr { kind: ExprKind::Var(part.as_str().to_string()), span: self.span(&part) })
+                        }
                         _ => items.push(self.expr(part)?),
                     }
                 }
@@ -451,9 +497,13 @@ impl Builder {
         let mut out: Vec<(Expr, usize)> = Vec::new();
         let mut ops: Vec<Tok> = Vec::new();
         let too_deep = |span: Span| {
-            Diag::new("impact::parse::nesting", span, format!("this expression is nested more than {MAX_EXPR_DEPTH} levels deep"))
-                .label("too deep")
-                .help("split it into several assignments")
+            Diag::new(
+                "impact::parse::nesting",
+                span,
+                format!("this expression is nested more than {MAX_EXPR_DEPTH} levels deep"),
+            )
+            .label("too deep")
+            .help("split it into several assignments")
         };
         let apply = |out: &mut Vec<(Expr, usize)>, t: Tok| -> Result<(), Diag> {
             match t {
@@ -520,7 +570,12 @@ impl Builder {
             let (i, di) = self.index_d(ix)?;
             depth = depth.max(di) + 1;
             if depth > MAX_EXPR_DEPTH {
-                return Err(Diag::new("impact::parse::nesting", span, format!("this expression is nested more than {MAX_EXPR_DEPTH} levels deep")).label("too deep"));
+                return Err(Diag::new(
+                    "impact::parse::nesting",
+                    span,
+                    format!("this expression is nested more than {MAX_EXPR_DEPTH} levels deep"),
+                )
+                .label("too deep"));
             }
             e = Expr { kind: ExprKind::Index(Box::new(e), Box::new(i)), span };
         }
@@ -541,7 +596,12 @@ impl Builder {
             out.push(e);
         }
         if *depth > MAX_EXPR_DEPTH {
-            return Err(Diag::new("impact::parse::nesting", span, format!("this expression is nested more than {MAX_EXPR_DEPTH} levels deep")).label("too deep"));
+            return Err(Diag::new(
+                "impact::parse::nesting",
+                span,
+                format!("this expression is nested more than {MAX_EXPR_DEPTH} levels deep"),
+            )
+            .label("too deep"));
         }
         Ok(out)
     }
@@ -559,14 +619,23 @@ impl Builder {
                 let (si, dim, written) = match it.next() {
                     Some(u) => {
                         let unit = self.unit(&u)?;
-                        let w = WrittenUnit { number: v, number_span: self.span(&num), text: u.as_str().into(), span: self.span(&u) };
+                        let w = WrittenUnit {
+                            number: v,
+                            number_span: self.span(&num),
+                            text: u.as_str().into(),
+                            span: self.span(&u),
+                        };
                         (unit.apply(v), unit.dim, Some(Box::new(w)))
                     }
                     None => (v, Dim::NONE, None),
                 };
                 if !si.is_finite() {
-                    return Err(Diag::new("impact::parse::syntax", span, "this number is too large for a 64-bit float")
-                        .label("overflows to infinity"));
+                    return Err(Diag::new(
+                        "impact::parse::syntax",
+                        span,
+                        "this number is too large for a 64-bit float",
+                    )
+                    .label("overflows to infinity"));
                 }
                 ExprKind::Num(si, dim, written)
             }
@@ -587,17 +656,39 @@ impl Builder {
                 // dimension, so it is refused with both places shown.
                 if let Some(lit) = parts.iter().find_map(|p| unit_literal(p)) {
                     let what = if parts.len() == 3 { "this component" } else { "the value in parentheses" };
-                    let example = if parts.len() == 3 { format!("`(1, 2, 3) {unit_text}`") } else { format!("`(2 + 3) {unit_text}`") };
-                    return Err(Diag::new("impact::unit::twice", lit, format!("{what} already has a unit, and `{unit_text}` after the parentheses applies to it again"))
-                        .label("has its own unit")
-                        .note(unit_span, "applies to every component")
-                        .help(format!("write the unit once: either after the parentheses, {example}, or on each value inside")));
+                    let example = if parts.len() == 3 {
+                        format!("`(1, 2, 3) {unit_text}`")
+                    } else {
+                        format!("`(2 + 3) {unit_text}`")
+                    };
+                    return Err(Diag::new(
+                        "impact::unit::twice",
+                        lit,
+                        format!(
+                            "{what} already has a unit, and `{unit_text}` after the parentheses applies to it again"
+                        ),
+                    )
+                    .label("has its own unit")
+                    .note(unit_span, "applies to every component")
+                    .help(format!(
+                        "write the unit once: either after the parentheses, {example}, or on each value inside"
+                    )));
                 }
                 depth = d + 1;
                 if depth > MAX_EXPR_DEPTH {
-                    return Err(Diag::new("impact::parse::nesting", span, format!("this expression is nested more than {MAX_EXPR_DEPTH} levels deep")).label("too deep"));
+                    return Err(Diag::new(
+                        "impact::parse::nesting",
+                        span,
+                        format!("this expression is nested more than {MAX_EXPR_DEPTH} levels deep"),
+                    )
+                    .label("too deep"));
                 }
-                ExprKind::Scaled { inner: Box::new(inner), unit: Box::new(unit), unit_text: unit_text.into_boxed_str(), unit_span }
+                ExprKind::Scaled {
+                    inner: Box::new(inner),
+                    unit: Box::new(unit),
+                    unit_text: unit_text.into_boxed_str(),
+                    unit_span,
+                }
             }
             Rule::string => ExprKind::Str(Arc::from(unescape(inner_str(&p)))),
             Rule::true_lit => ExprKind::Bool(true),
@@ -621,7 +712,8 @@ impl Builder {
 impl Builder {
     fn unit(&self, u: &Pair<Rule>) -> Result<crate::units::Unit, Diag> {
         parse_unit(u.as_str()).ok_or_else(|| {
-            Diag::new("impact::parse::syntax", self.span(u), format!("unknown unit `{}`", u.as_str())).label("unknown unit")
+            Diag::new("impact::parse::syntax", self.span(u), format!("unknown unit `{}`", u.as_str()))
+                .label("unknown unit")
         })
     }
 
@@ -662,8 +754,21 @@ fn is_keyword(r: Rule) -> bool {
     use Rule::*;
     matches!(
         r,
-        kw_if | kw_then | kw_else | kw_endif | kw_loop | kw_while | kw_endloop | kw_fun | kw_endfun
-            | kw_return | kw_include | kw_define | kw_global | kw_break | kw_continue
+        kw_if
+            | kw_then
+            | kw_else
+            | kw_endif
+            | kw_loop
+            | kw_while
+            | kw_endloop
+            | kw_fun
+            | kw_endfun
+            | kw_return
+            | kw_include
+            | kw_define
+            | kw_global
+            | kw_break
+            | kw_continue
     )
 }
 

@@ -46,9 +46,15 @@ impl ArgKind {
             ArgKind::Str => "a string".into(),
             ArgKind::Name => "a name".into(),
             ArgKind::Vec3(d) if d.is_none() => "a vector (x, y, z)".into(),
-            ArgKind::Vec3(d) => format!("a vector (x, y, z) of {}", d.describe().trim_start_matches("an ").trim_start_matches("a ")),
-            ArgKind::List(k) => format!("a list of {}", k.describe().trim_start_matches("an ").trim_start_matches("a ")),
-            ArgKind::Choice(c) => format!("one of {}", c.iter().map(|w| format!("`{w}`")).collect::<Vec<_>>().join(", ")),
+            ArgKind::Vec3(d) => {
+                format!("a vector (x, y, z) of {}", d.describe().trim_start_matches("an ").trim_start_matches("a "))
+            }
+            ArgKind::List(k) => {
+                format!("a list of {}", k.describe().trim_start_matches("an ").trim_start_matches("a "))
+            }
+            ArgKind::Choice(c) => {
+                format!("one of {}", c.iter().map(|w| format!("`{w}`")).collect::<Vec<_>>().join(", "))
+            }
             ArgKind::Expr => "an expression (evaluated later)".into(),
             ArgKind::Any => "any value".into(),
         }
@@ -143,7 +149,13 @@ pub struct FunctionSpec<C> {
 
 impl<C> Clone for FunctionSpec<C> {
     fn clone(&self) -> Self {
-        FunctionSpec { name: self.name, doc: self.doc, params: self.params.clone(), returns: self.returns, run: self.run }
+        FunctionSpec {
+            name: self.name,
+            doc: self.doc,
+            params: self.params.clone(),
+            returns: self.returns,
+            run: self.run,
+        }
     }
 }
 
@@ -172,7 +184,12 @@ impl<C> Registry<C> {
     /// A registry holding the language-level commands `print`, `assert` and `on`, and the
     /// language-level event `end`.
     pub fn new() -> Self {
-        let mut r = Registry { commands: BTreeMap::new(), defaults: BTreeMap::new(), functions: BTreeMap::new(), events: BTreeMap::new() };
+        let mut r = Registry {
+            commands: BTreeMap::new(),
+            defaults: BTreeMap::new(),
+            functions: BTreeMap::new(),
+            events: BTreeMap::new(),
+        };
         crate::interp::register_language_commands(&mut r);
         r.add_event("end", "after the last line of the script given to run_file/run_source has run");
         r
@@ -182,7 +199,11 @@ impl<C> Registry<C> {
     /// these are programming errors of the host, found the first time it starts.
     pub fn add_command(&mut self, spec: CommandSpec<C>) {
         assert!(
-            !spec.path.is_empty() && spec.path.split(' ').all(|w| !w.is_empty() && w.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '.')),
+            !spec.path.is_empty()
+                && spec
+                    .path
+                    .split(' ')
+                    .all(|w| !w.is_empty() && w.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '.')),
             "invalid command path {:?}",
             spec.path
         );
@@ -264,7 +285,13 @@ impl<C> Registry<C> {
             s.push_str(&format!("    {}({})  {}\n", f.name, ps.join(", "), f.doc));
         }
         for (n, min, max, doc) in crate::value::BUILTINS {
-            let arity = if *max == usize::MAX { format!("{min}+ args") } else if min == max { format!("{min} args") } else { format!("{min}-{max} args") };
+            let arity = if *max == usize::MAX {
+                format!("{min}+ args")
+            } else if min == max {
+                format!("{min} args")
+            } else {
+                format!("{min}-{max} args")
+            };
             s.push_str(&format!("    {n} ({arity})  {doc}\n"));
         }
         s.push_str("\nEVENTS\n");
@@ -330,7 +357,9 @@ impl Args {
     fn must(&self, name: &str) -> &ArgValue {
         match self.get(name) {
             Some(e) => &e.value,
-            None => panic!("command `{}`: argument `{name}` is optional or undeclared; use an opt_ accessor", self.command),
+            None => {
+                panic!("command `{}`: argument `{name}` is optional or undeclared; use an opt_ accessor", self.command)
+            }
         }
     }
     fn wrong(&self, name: &str, want: &str) -> ! {
@@ -486,7 +515,14 @@ impl RuntimeError {
         self
     }
     pub(crate) fn from_op(e: crate::value::OpError, span: Span) -> Self {
-        RuntimeError { code: e.code, message: e.message, label: Some(e.label), help: e.help, span: Some(span), chain: Vec::new() }
+        RuntimeError {
+            code: e.code,
+            message: e.message,
+            label: Some(e.label),
+            help: e.help,
+            span: Some(span),
+            chain: Vec::new(),
+        }
     }
     pub(crate) fn to_diag(&self, fallback: Span) -> crate::diagnostics::Diag {
         let mut d = crate::diagnostics::Diag::new(self.code, self.span.unwrap_or(fallback), self.message.clone())
@@ -523,7 +559,12 @@ impl fmt::Display for ScriptError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self.diagnostics.as_slice() {
             [one] => write!(f, "{}: {}", one.code, one.message),
-            many => write!(f, "{} errors; the first: {}", many.len(), many.first().map(|d| d.message.as_str()).unwrap_or("")),
+            many => write!(
+                f,
+                "{} errors; the first: {}",
+                many.len(),
+                many.first().map(|d| d.message.as_str()).unwrap_or("")
+            ),
         }
     }
 }

@@ -68,10 +68,7 @@ impl SourceMap {
         self.files.get(id as usize).unwrap_or(&self.files[0])
     }
     pub fn find_path(&self, path: &std::path::Path) -> Option<FileId> {
-        self.files
-            .iter()
-            .position(|f| f.path.as_deref() == Some(path))
-            .map(|i| i as FileId)
+        self.files.iter().position(|f| f.path.as_deref() == Some(path)).map(|i| i as FileId)
     }
     /// Text of a span (empty if out of range, never panics).
     pub fn snippet(&self, span: Span) -> &str {

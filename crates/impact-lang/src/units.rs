@@ -127,7 +127,9 @@ impl Dim {
             Some((n, _)) if self.is_none() => format!("a {n}"),
             Some((n, u)) => {
                 let article = if n.starts_with(['a', 'e', 'i', 'o', 'u']) { "an" } else { "a" };
-                let only_base = u.split(['/', ' ', '^']).all(|a| a.is_empty() || a.chars().all(|c| c.is_ascii_digit() || c == '-') || BASE_SYMBOLS.contains(&a));
+                let only_base = u.split(['/', ' ', '^']).all(|a| {
+                    a.is_empty() || a.chars().all(|c| c.is_ascii_digit() || c == '-') || BASE_SYMBOLS.contains(&a)
+                });
                 if !only_base && (u.contains('/') || u.contains(' ') || u.contains('^')) {
                     format!("{article} {n} [{u} = {}]", self.base_formula())
                 } else {
@@ -210,10 +212,7 @@ const SI_UNITS: &[(&str, f64, Dim)] = &[
 ];
 
 /// Units without prefixes.
-const PLAIN_UNITS: &[(&str, f64, Dim)] = &[
-    ("deg", std::f64::consts::PI / 180.0, Dim::NONE),
-    ("min", 60.0, Dim::TIME),
-];
+const PLAIN_UNITS: &[(&str, f64, Dim)] = &[("deg", std::f64::consts::PI / 180.0, Dim::NONE), ("min", 60.0, Dim::TIME)];
 
 /// Table rows for docs and `impact commands`: (symbol, SI factor, dimension, prefixable).
 pub fn unit_table() -> Vec<(&'static str, f64, Dim, bool)> {

@@ -83,7 +83,7 @@ pub fn fmt_number(v: f64) -> String {
     if (-4..15).contains(&exp) {
         let decimals = (5 - exp).max(0) as usize;
         let s = format!("{v:.decimals$}");
-        
+
         if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
     } else {
         let s = format!("{v:.5e}");
@@ -145,7 +145,9 @@ impl OpError {
     /// True for errors that depend only on kinds and dimensions, not on magnitudes (the ones
     /// the static pass may report from a value's shape alone).
     pub fn is_structural(&self) -> bool {
-        self.code.starts_with("impact::unit::") || self.code.starts_with("impact::type::") || self.code == "impact::arg::count"
+        self.code.starts_with("impact::unit::")
+            || self.code.starts_with("impact::type::")
+            || self.code == "impact::arg::count"
     }
 }
 
@@ -167,7 +169,18 @@ fn dims_must_match(op: &str, da: Dim, db: Dim) -> Result<(), OpError> {
     }
     Err(OpError::new(
         "impact::unit::mismatch",
-        format!("cannot {} {} and {}", if op == "+" { "add" } else if op == "-" { "subtract" } else { "compare" }, da.describe(), db.describe()),
+        format!(
+            "cannot {} {} and {}",
+            if op == "+" {
+                "add"
+            } else if op == "-" {
+                "subtract"
+            } else {
+                "compare"
+            },
+            da.describe(),
+            db.describe()
+        ),
         format!("{} {op} {}", da, db),
     )
     .help("both sides must have the same dimension; check the units of the literals and variables"))
@@ -179,7 +192,11 @@ pub fn unary(op: UnOp, a: &Value) -> Result<Value, OpError> {
         (UnOp::Neg, Value::Vec3(v, d)) => Ok(Value::Vec3(v.map(|x| -x), *d)),
         (UnOp::Pos, Value::Num(..) | Value::Vec3(..)) => Ok(a.clone()),
         (UnOp::Not, Value::Bool(b)) => Ok(Value::Bool(!b)),
-        (UnOp::Not, _) => Err(OpError::new("impact::type::mismatch", format!("`not` needs a boolean, got {}", a.describe()), "not a boolean")),
+        (UnOp::Not, _) => Err(OpError::new(
+            "impact::type::mismatch",
+            format!("`not` needs a boolean, got {}", a.describe()),
+            "not a boolean",
+        )),
         _ => Err(OpError::new("impact::type::mismatch", format!("cannot negate {}", a.describe()), "not a number")),
     }
 }
@@ -199,10 +216,15 @@ pub fn unit_component(v: &Value, unit: &Unit, unit_text: &str) -> Result<f64, Op
         Value::Num(x, d) if d.is_none() => check_finite(unit.apply(*x)),
         Value::Num(_, d) => Err(OpError::new(
             "impact::unit::twice",
-            format!("this is already {}, and `{unit_text}` after the parentheses would apply a second unit", d.describe()),
+            format!(
+                "this is already {}, and `{unit_text}` after the parentheses would apply a second unit",
+                d.describe()
+            ),
             "already has a unit",
         )
-        .help(format!("inside `(...) {unit_text}` write pure numbers only, or drop `{unit_text}` and keep the units inside"))),
+        .help(format!(
+            "inside `(...) {unit_text}` write pure numbers only, or drop `{unit_text}` and keep the units inside"
+        ))),
         other => Err(OpError::new(
             "impact::type::mismatch",
             format!("a unit after parentheses applies to numbers, got {}", other.describe()),
@@ -218,7 +240,11 @@ pub fn binary(op: BinOp, a: &Value, b: &Value) -> Result<Value, OpError> {
     match op {
         BinOp::And | BinOp::Or => match (a, b) {
             (Bool(x), Bool(y)) => Ok(Bool(if op == BinOp::And { *x && *y } else { *x || *y })),
-            _ => Err(OpError::new("impact::type::mismatch", format!("`{sym}` needs booleans, got {} and {}", a.describe(), b.describe()), "not booleans")),
+            _ => Err(OpError::new(
+                "impact::type::mismatch",
+                format!("`{sym}` needs booleans, got {} and {}", a.describe(), b.describe()),
+                "not booleans",
+            )),
         },
         BinOp::Eq | BinOp::Ne => {
             let eq = match (a, b) {
@@ -277,7 +303,9 @@ pub fn binary(op: BinOp, a: &Value, b: &Value) -> Result<Value, OpError> {
         },
         BinOp::Mul => match (a, b) {
             (Num(x, dx), Num(y, dy)) => Ok(Num(check_finite(x * y)?, dx.mul(*dy).ok_or_else(overflow)?)),
-            (Num(s, ds), Vec3(v, dv)) | (Vec3(v, dv), Num(s, ds)) => Ok(Vec3(v.map(|c| c * s), dv.mul(*ds).ok_or_else(overflow)?)),
+            (Num(s, ds), Vec3(v, dv)) | (Vec3(v, dv), Num(s, ds)) => {
+                Ok(Vec3(v.map(|c| c * s), dv.mul(*ds).ok_or_else(overflow)?))
+            }
             _ => Err(type_err(sym, a, b)),
         },
         BinOp::Div | BinOp::Rem => match (a, b) {
@@ -288,7 +316,15 @@ pub fn binary(op: BinOp, a: &Value, b: &Value) -> Result<Value, OpError> {
                 }
                 if op == BinOp::Rem {
                     dims_must_match("%", *dx, *dy).map_err(|_| {
-                        OpError::new("impact::unit::mismatch", format!("`%` needs two values of the same dimension, got {} and {}", dx.describe(), dy.describe()), "different dimensions")
+                        OpError::new(
+                            "impact::unit::mismatch",
+                            format!(
+                                "`%` needs two values of the same dimension, got {} and {}",
+                                dx.describe(),
+                                dy.describe()
+                            ),
+                            "different dimensions",
+                        )
                     })?;
                     return Ok(Num(x.rem_euclid(*y), *dx));
                 }
@@ -305,7 +341,11 @@ pub fn binary(op: BinOp, a: &Value, b: &Value) -> Result<Value, OpError> {
         BinOp::Pow => match (a, b) {
             (Num(x, dx), Num(y, dy)) => {
                 if !dy.is_none() {
-                    return Err(OpError::new("impact::unit::not_dimensionless", format!("an exponent must be a pure number, got {}", dy.describe()), "exponent has a dimension"));
+                    return Err(OpError::new(
+                        "impact::unit::not_dimensionless",
+                        format!("an exponent must be a pure number, got {}", dy.describe()),
+                        "exponent has a dimension",
+                    ));
                 }
                 if dx.is_none() {
                     return Ok(Num(check_finite(x.powf(*y))?, Dim::NONE));
@@ -316,7 +356,15 @@ pub fn binary(op: BinOp, a: &Value, b: &Value) -> Result<Value, OpError> {
                         let sq = dx.sqrt().ok_or_else(|| odd_root(*dx))?;
                         return Ok(Num(check_finite(x.powf(*y))?, sq.powi(twice).ok_or_else(overflow)?));
                     }
-                    return Err(OpError::new("impact::unit::not_dimensionless", format!("{} can only be raised to a whole (or half) power, not {}", dx.describe(), crate::value::fmt_number(*y)), "non-integer power of a dimension"));
+                    return Err(OpError::new(
+                        "impact::unit::not_dimensionless",
+                        format!(
+                            "{} can only be raised to a whole (or half) power, not {}",
+                            dx.describe(),
+                            crate::value::fmt_number(*y)
+                        ),
+                        "non-integer power of a dimension",
+                    ));
                 }
                 Ok(Num(check_finite(x.powi(*y as i32))?, dx.powi(*y as i32).ok_or_else(overflow)?))
             }
@@ -326,8 +374,12 @@ pub fn binary(op: BinOp, a: &Value, b: &Value) -> Result<Value, OpError> {
 }
 
 fn odd_root(d: Dim) -> OpError {
-    OpError::new("impact::unit::odd_root", format!("cannot take the square root of {}: its dimension would have a fractional exponent", d.describe()), format!("[{}] has an odd exponent", d.base_formula()))
-        .help("only dimensions with even exponents (m^2, m^2/s^2, ...) have square roots")
+    OpError::new(
+        "impact::unit::odd_root",
+        format!("cannot take the square root of {}: its dimension would have a fractional exponent", d.describe()),
+        format!("[{}] has an odd exponent", d.base_formula()),
+    )
+    .help("only dimensions with even exponents (m^2, m^2/s^2, ...) have square roots")
 }
 
 /// Built-in functions: (name, min args, max args, doc). `pi` may also be written without `()`.
@@ -370,23 +422,39 @@ pub fn is_builtin(name: &str) -> bool {
 fn need_pure(name: &str, v: &Value) -> Result<f64, OpError> {
     match v {
         Value::Num(x, d) if d.is_none() => Ok(*x),
-        Value::Num(_, d) => Err(OpError::new("impact::unit::not_dimensionless", format!("`{name}` needs a pure number, got {}", d.describe()), "has a dimension")
-            .help("divide by a unit to make it dimensionless, e.g. `t / (1 s)`")),
-        other => Err(OpError::new("impact::type::mismatch", format!("`{name}` needs a number, got {}", other.describe()), "not a number")),
+        Value::Num(_, d) => Err(OpError::new(
+            "impact::unit::not_dimensionless",
+            format!("`{name}` needs a pure number, got {}", d.describe()),
+            "has a dimension",
+        )
+        .help("divide by a unit to make it dimensionless, e.g. `t / (1 s)`")),
+        other => Err(OpError::new(
+            "impact::type::mismatch",
+            format!("`{name}` needs a number, got {}", other.describe()),
+            "not a number",
+        )),
     }
 }
 
 fn need_num(name: &str, v: &Value) -> Result<(f64, Dim), OpError> {
     match v {
         Value::Num(x, d) => Ok((*x, *d)),
-        other => Err(OpError::new("impact::type::mismatch", format!("`{name}` needs a number, got {}", other.describe()), "not a number")),
+        other => Err(OpError::new(
+            "impact::type::mismatch",
+            format!("`{name}` needs a number, got {}", other.describe()),
+            "not a number",
+        )),
     }
 }
 
 fn need_vec(name: &str, v: &Value) -> Result<([f64; 3], Dim), OpError> {
     match v {
         Value::Vec3(x, d) => Ok((*x, *d)),
-        other => Err(OpError::new("impact::type::mismatch", format!("`{name}` needs a vector, got {}", other.describe()), "not a vector")),
+        other => Err(OpError::new(
+            "impact::type::mismatch",
+            format!("`{name}` needs a vector, got {}", other.describe()),
+            "not a vector",
+        )),
     }
 }
 
@@ -398,7 +466,8 @@ fn domain(name: &str, x: f64) -> OpError {
 pub fn call_builtin(name: &str, args: &[Value]) -> Result<Value, OpError> {
     use Value::Num;
     let a = args.first().unwrap_or(&Value::None);
-    let pure = |f: fn(f64) -> f64| -> Result<Value, OpError> { Ok(Value::scalar(check_finite(f(need_pure(name, a)?))?)) };
+    let pure =
+        |f: fn(f64) -> f64| -> Result<Value, OpError> { Ok(Value::scalar(check_finite(f(need_pure(name, a)?))?)) };
     match name {
         "sqrt" => {
             let (x, d) = need_num(name, a)?;
@@ -456,18 +525,33 @@ pub fn call_builtin(name: &str, args: &[Value]) -> Result<Value, OpError> {
                 best = Some(match best {
                     None => (x, d),
                     Some((b, bd)) => {
-                        dims_must_match("==", bd, d).map_err(|_| OpError::new("impact::unit::mismatch", format!("`{name}` needs values of one dimension, got {} and {}", bd.describe(), d.describe()), "different dimensions"))?;
+                        dims_must_match("==", bd, d).map_err(|_| {
+                            OpError::new(
+                                "impact::unit::mismatch",
+                                format!(
+                                    "`{name}` needs values of one dimension, got {} and {}",
+                                    bd.describe(),
+                                    d.describe()
+                                ),
+                                "different dimensions",
+                            )
+                        })?;
                         (if (name == "min") == (x < b) { x } else { b }, d)
                     }
                 });
             }
-            best.map(|(x, d)| Num(x, d)).ok_or_else(|| OpError::new("impact::arg::count", format!("`{name}` of an empty list"), "empty"))
+            best.map(|(x, d)| Num(x, d))
+                .ok_or_else(|| OpError::new("impact::arg::count", format!("`{name}` of an empty list"), "empty"))
         }
         "pi" => Ok(Value::scalar(std::f64::consts::PI)),
         "len" => match a {
             Value::List(l) => Ok(Value::scalar(l.len() as f64)),
             Value::Str(s) => Ok(Value::scalar(s.chars().count() as f64)),
-            other => Err(OpError::new("impact::type::mismatch", format!("`len` needs a list or a string, got {}", other.describe()), "no length")),
+            other => Err(OpError::new(
+                "impact::type::mismatch",
+                format!("`len` needs a list or a string, got {}", other.describe()),
+                "no length",
+            )),
         },
         "dot" => {
             let (u, du) = need_vec(name, a)?;
@@ -492,7 +576,14 @@ pub fn call_builtin(name: &str, args: &[Value]) -> Result<Value, OpError> {
         },
         "x" | "y" | "z" => {
             let (u, d) = need_vec(name, a)?;
-            Ok(Num(u[match name { "x" => 0, "y" => 1, _ => 2 }], d))
+            Ok(Num(
+                u[match name {
+                    "x" => 0,
+                    "y" => 1,
+                    _ => 2,
+                }],
+                d,
+            ))
         }
         "vec" => {
             let (x, d) = need_num(name, a)?;

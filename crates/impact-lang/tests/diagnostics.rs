@@ -92,7 +92,11 @@ bad!(host_function_wrong_kind, "impact::arg::kind", "p = body.pos(3)\n");
 
 // ---- units and types -------------------------------------------------------------------------
 bad!(unit_add_length_time, "impact::unit::mismatch", "x = 1 m + 2 s\n");
-bad!(unit_inferred_through_variables, "impact::unit::mismatch", "h = 150 mm\nt = 2 ms\nv = h / t\nwall cylinder radius v height 1 m\n");
+bad!(
+    unit_inferred_through_variables,
+    "impact::unit::mismatch",
+    "h = 150 mm\nt = 2 ms\nv = h / t\nwall cylinder radius v height 1 m\n"
+);
 bad!(unit_odd_root, "impact::unit::odd_root", "x = sqrt(2 m)\n");
 bad!(unit_sin_of_length, "impact::unit::not_dimensionless", "x = sin(2 m)\n");
 bad!(unit_vector_components, "impact::unit::mismatch", "p = (1 m, 2 s, 3 m)\n");
@@ -106,16 +110,28 @@ bad!(index_out_of_range_static, "impact::index::out_of_range", "print [1, 2][3]\
 // ---- a unit after parentheses, bare zeros -----------------------------------------------------
 bad!(unit_after_parens_literal_inside, "impact::unit::twice", "g = (0, 0, -9.81 m/s^2) m/s^2\n");
 bad!(unit_after_group_literal_inside, "impact::unit::twice", "d = (2 mm * 3) mm\n");
-bad!(unit_after_parens_variable_inside, "impact::unit::twice", "h = 150 mm\nwall plane origin (h, 0, 0) m normal (0, 0, 1)\n");
+bad!(
+    unit_after_parens_variable_inside,
+    "impact::unit::twice",
+    "h = 150 mm\nwall plane origin (h, 0, 0) m normal (0, 0, 1)\n"
+);
 bad!(unit_after_parens_string_inside, "impact::type::mismatch", "p = (\"a\", 0, 0) m\n");
 bad_run!(unit_after_parens_runtime, "impact::unit::twice", "fun lift()\n  return 2 m\nendfun\np = (0, 0, lift()) m\n");
 bad!(zero_computed_keeps_check, "impact::unit::mismatch", "z = 0\nwall cylinder radius z height 1 m\n");
 bad!(zero_with_unit_keeps_check, "impact::unit::mismatch", "wall cylinder radius 0 rad height 1 m\n");
 bad!(zero_signed_keeps_check, "impact::unit::mismatch", "wall cylinder radius -0 height 1 m\n");
-bad!(zero_vector_partial_keeps_check, "impact::unit::mismatch", "z = 0\nwall plane origin (0, 0, z) normal (0, 0, 1)\n");
+bad!(
+    zero_vector_partial_keeps_check,
+    "impact::unit::mismatch",
+    "z = 0\nwall plane origin (0, 0, z) normal (0, 0, 1)\n"
+);
 bad!(zero_in_arithmetic_keeps_check, "impact::unit::mismatch", "wall cylinder radius 1 m + 0 height 1 m\n");
 bad!(zero_scalar_for_vector_is_kind_error, "impact::arg::kind", "wall plane origin 0 normal (0, 0, 1)\n");
-bad!(blocks_never_closed_nested, "impact::parse::block", "if true\n  loop i (1, 2)\n    loop while false\n      print i\n");
+bad!(
+    blocks_never_closed_nested,
+    "impact::parse::block",
+    "if true\n  loop i (1, 2)\n    loop while false\n      print i\n"
+);
 
 // ---- a unit word that is also a key (`friction 0.5 ks 5e7 N/m`) ------------------------------
 // Split only when the key binds; otherwise the unit reading stays and the help says why.
@@ -130,16 +146,21 @@ bad!(unit_key_flag_after_non_integer, "impact::arg::integer", "probe steps 2.5 s
 // ---- files -----------------------------------------------------------------------------------
 #[test]
 fn include_not_found() {
-    let diags = impact_lang::check_file(&common::registry(), std::path::Path::new("tests/fixtures/include_missing.impact"));
+    let diags =
+        impact_lang::check_file(&common::registry(), std::path::Path::new("tests/fixtures/include_missing.impact"));
     assert_eq!(diags[0].code, "impact::include::not_found");
     // The OS error text differs between systems: snapshot the message and location only.
     let d = &diags[0];
-    insta::assert_snapshot!("include_not_found", format!("{} {}:{}:{} {}", d.code, d.file, d.line, d.column, d.message));
+    insta::assert_snapshot!(
+        "include_not_found",
+        format!("{} {}:{}:{} {}", d.code, d.file, d.line, d.column, d.message)
+    );
 }
 
 #[test]
 fn include_cycle() {
-    let diags = impact_lang::check_file(&common::registry(), std::path::Path::new("tests/fixtures/include_cycle_a.impact"));
+    let diags =
+        impact_lang::check_file(&common::registry(), std::path::Path::new("tests/fixtures/include_cycle_a.impact"));
     assert_eq!(diags[0].code, "impact::include::cycle");
     insta::assert_snapshot!("include_cycle", render(&diags));
 }
@@ -159,7 +180,13 @@ fn many_errors_in_one_pass() {
     let codes: Vec<&str> = diags.iter().map(|d| d.code).collect();
     assert_eq!(
         codes,
-        ["impact::parse::syntax", "impact::name::unknown_command", "impact::name::unknown_variable", "impact::unit::mismatch", "impact::parse::block"]
+        [
+            "impact::parse::syntax",
+            "impact::name::unknown_command",
+            "impact::name::unknown_variable",
+            "impact::unit::mismatch",
+            "impact::parse::block"
+        ]
     );
     insta::assert_snapshot!("many_errors_in_one_pass", render(&diags));
 }
@@ -171,13 +198,29 @@ bad_run!(
     "fun inner(x)\n  return 1 m / x\nendfun\nfun outer(y)\n  return inner(y - y)\nendfun\nprint outer(3)\n"
 );
 bad_run!(runtime_assert, "impact::runtime::assert", "n = 3\nassert n == 4 \"n should be 4\"\n");
-bad_run!(runtime_recursion_limit, "impact::runtime::recursion", "fun down(n)\n  return down(n + 1)\nendfun\nprint down(0)\n");
+bad_run!(
+    runtime_recursion_limit,
+    "impact::runtime::recursion",
+    "fun down(n)\n  return down(n + 1)\nendfun\nprint down(0)\n"
+);
 bad_run!(runtime_host_error, "impact::runtime::host", "x = 1\nfail\n");
-bad_run!(runtime_host_error_in_callback, "impact::runtime::host", "fun report(k)\n  if k == 2\n    fail\n  endif\nendfun\non cycle call report\ncycle 5\n");
-bad_run!(runtime_index_out_of_range, "impact::index::out_of_range", "xs = [1, 2, 3]\nloop i (1, 4)\n  print xs[i]\nendloop\n");
+bad_run!(
+    runtime_host_error_in_callback,
+    "impact::runtime::host",
+    "fun report(k)\n  if k == 2\n    fail\n  endif\nendfun\non cycle call report\ncycle 5\n"
+);
+bad_run!(
+    runtime_index_out_of_range,
+    "impact::index::out_of_range",
+    "xs = [1, 2, 3]\nloop i (1, 4)\n  print xs[i]\nendloop\n"
+);
 bad_run!(runtime_read_before_assignment, "impact::runtime::unassigned", "print later\nlater = 1\n");
 bad_run!(runtime_sqrt_negative, "impact::math::domain", "fun f(a)\n  return sqrt(a)\nendfun\nprint f(-4)\n");
-bad_run!(runtime_callback_arity, "impact::arg::count", "fun report(a, b)\n  print a\nendfun\non cycle call report\ncycle 1\n");
+bad_run!(
+    runtime_callback_arity,
+    "impact::arg::count",
+    "fun report(a, b)\n  print a\nendfun\non cycle call report\ncycle 1\n"
+);
 bad_run!(runtime_unknown_body, "impact::runtime::host", "p = body.pos(\"anvil\")\n");
 
 /// A syntax error in a block header or an assignment does not cascade: the block still pairs

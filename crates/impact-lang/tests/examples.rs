@@ -2,7 +2,7 @@
 //! (the scripts check their own numbers with `assert`, against the formulas in their comments).
 #![allow(clippy::result_large_err)]
 
-use impact_lang::{check_file, Interpreter, Registry, SharedBuffer};
+use impact_lang::{Interpreter, Registry, SharedBuffer, check_file};
 use std::path::PathBuf;
 
 fn examples() -> Vec<PathBuf> {

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{run, TestHost};
+use common::{TestHost, run};
 use impact_lang::*;
 
 fn out(src: &str) -> String {
@@ -34,7 +34,9 @@ fn commands_receive_si_values_and_defaults() {
 /// Longest keyword path wins; vectors, flags, integers, choices and names.
 #[test]
 fn keyword_paths_and_argument_kinds() {
-    let l = log("wall plane origin (0 m, 0 m, 10 mm) normal (0, 0, 1) material steel\nball generate number 3 fixed\nset orientation random seed 7\nmaterial (\"bal\" + \"last\") density 1 kg/m^3\n");
+    let l = log(
+        "wall plane origin (0 m, 0 m, 10 mm) normal (0, 0, 1) material steel\nball generate number 3 fixed\nset orientation random seed 7\nmaterial (\"bal\" + \"last\") density 1 kg/m^3\n",
+    );
     assert_eq!(
         l,
         [
@@ -75,7 +77,8 @@ fn scopes() {
 fn loops() {
     assert_eq!(out("loop i (1, 0)\n  print i\nendloop\nprint \"done\"\n"), "done\n");
     assert_eq!(out("loop i (1, 2, 0.5)\n  print i\nendloop\nprint i\n"), "1\n1.5\n2\n2\n");
-    let src = "loop i (1, 2)\n  loop j (1, 5)\n    if j > 2\n      break\n    endif\n    print i, j\n  endloop\nendloop\n";
+    let src =
+        "loop i (1, 2)\n  loop j (1, 5)\n    if j > 2\n      break\n    endif\n    print i, j\n  endloop\nendloop\n";
     assert_eq!(out(src), "1 1\n1 2\n2 1\n2 2\n");
 }
 
@@ -93,11 +96,20 @@ fn expressions() {
 fn includes_relative_to_the_file() {
     let dir = std::env::temp_dir().join(format!("impact-lang-inc-{}", std::process::id()));
     std::fs::create_dir_all(dir.join("sub")).unwrap();
-    std::fs::write(dir.join("main.impact"), "include \"sub/a.impact\"\ninclude \"sub/a.impact\"\nprint total, twice(2)\n").unwrap();
+    std::fs::write(
+        dir.join("main.impact"),
+        "include \"sub/a.impact\"\ninclude \"sub/a.impact\"\nprint total, twice(2)\n",
+    )
+    .unwrap();
     std::fs::write(dir.join("sub/a.impact"), "include \"b.impact\"\ntotal = total + 1\n").unwrap();
-    std::fs::write(dir.join("sub/b.impact"), "fun twice(x)\n  return 2 * x\nendfun\nif total == none\nendif\n").unwrap();
+    std::fs::write(dir.join("sub/b.impact"), "fun twice(x)\n  return 2 * x\nendfun\nif total == none\nendif\n")
+        .unwrap();
     // `total` must exist before the first include adds to it.
-    std::fs::write(dir.join("main.impact"), "total = 0\ninclude \"sub/a.impact\"\ninclude \"sub/a.impact\"\nprint total, twice(2)\n").unwrap();
+    std::fs::write(
+        dir.join("main.impact"),
+        "total = 0\ninclude \"sub/a.impact\"\ninclude \"sub/a.impact\"\nprint total, twice(2)\n",
+    )
+    .unwrap();
     let mut it = Interpreter::new(common::registry(), TestHost::default());
     let buf = SharedBuffer::new();
     it.set_output(Box::new(buf.clone()));
@@ -145,7 +157,12 @@ fn registry_reference() {
 #[should_panic(expected = "registered twice")]
 fn duplicate_command_panics() {
     let mut r = common::registry();
-    r.add_command(CommandSpec { path: "material", doc: "", args: vec![], run: |_: &mut Interpreter<TestHost>, _: &Args| Ok(()) });
+    r.add_command(CommandSpec {
+        path: "material",
+        doc: "",
+        args: vec![],
+        run: |_: &mut Interpreter<TestHost>, _: &Args| Ok(()),
+    });
 }
 
 /// Every code used in the sources is listed in CODES (and so in docs/language.md).
@@ -162,9 +179,11 @@ fn codes_are_documented() {
         }
     }
     let listed: std::collections::BTreeSet<String> = CODES.iter().map(|c| c.0.to_string()).collect();
-    let missing: Vec<_> = used.iter().filter(|c| !listed.contains(*c) && c.matches("::").count() == 2 && !c.ends_with("::")).collect();
+    let missing: Vec<_> =
+        used.iter().filter(|c| !listed.contains(*c) && c.matches("::").count() == 2 && !c.ends_with("::")).collect();
     assert!(missing.is_empty(), "codes used but not in CODES: {missing:?}");
-    let doc = std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/language.md")).unwrap();
+    let doc = std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/language.md"))
+        .unwrap();
     for (c, _) in CODES {
         assert!(doc.contains(&format!("`{c}`")), "{c} not in docs/language.md");
     }
@@ -179,7 +198,8 @@ fn successive_runs_share_state() {
     it.set_output(Box::new(buf.clone()));
     it.run_source("a.impact", "k = 3\nfun f(x)\n  return x * k\nendfun\n").unwrap();
     it.run_source("b.impact", "print f(2)\n").unwrap_or_else(|e| panic!("{}", e.render_plain(80)));
-    it.run_source("c.impact", "fun f(x)\n  return x + k\nendfun\nprint f(2)\n").unwrap_or_else(|e| panic!("{}", e.render_plain(80)));
+    it.run_source("c.impact", "fun f(x)\n  return x + k\nendfun\nprint f(2)\n")
+        .unwrap_or_else(|e| panic!("{}", e.render_plain(80)));
     assert_eq!(buf.contents(), "6\n5\n");
     let e = it.run_file(std::path::Path::new("no/such/file.impact")).unwrap_err();
     assert_eq!(e.diagnostics[0].code, "impact::include::not_found");
@@ -227,15 +247,27 @@ fn unit_word_that_is_a_key_starts_the_next_argument() {
     assert_eq!(l, [probe_line(&[("ratio", "0.85"), ("min", "[0.0, 0.0, 0.0]"), ("max", "[1.0, 1.0, 1.0]")])]);
     // Signed literals, a parenthesised value, a variable as the key's value.
     let l = checked_log("k = 5e7 N/m\nprobe ratio -0.5 ks k\nprobe ratio (0.25) ks k\n");
-    assert_eq!(l, [probe_line(&[("ratio", "-0.5"), ("ks", "50000000.0")]), probe_line(&[("ratio", "0.25"), ("ks", "50000000.0")])]);
+    assert_eq!(
+        l,
+        [
+            probe_line(&[("ratio", "-0.5"), ("ks", "50000000.0")]),
+            probe_line(&[("ratio", "0.25"), ("ks", "50000000.0")])
+        ]
+    );
     // `0 ks` splits into a bare zero, which fits a mass.
     let l = checked_log("probe m 0 ks 1 N/m\n");
     assert_eq!(l, [probe_line(&[("ks", "1.0"), ("m", "0.0")])]);
     // The same inside a loop and a function (the run-time path, several times).
-    let l = checked_log("fun f(r)\n  probe ratio r ks 2 N/m\nendfun\nloop i (1, 2)\n  probe ratio 0.5 ks i * 1 N/m\nendloop\nf(0.1)\n");
+    let l = checked_log(
+        "fun f(r)\n  probe ratio r ks 2 N/m\nendfun\nloop i (1, 2)\n  probe ratio 0.5 ks i * 1 N/m\nendloop\nf(0.1)\n",
+    );
     assert_eq!(
         l,
-        [probe_line(&[("ratio", "0.5"), ("ks", "1.0")]), probe_line(&[("ratio", "0.5"), ("ks", "2.0")]), probe_line(&[("ratio", "0.1"), ("ks", "2.0")])]
+        [
+            probe_line(&[("ratio", "0.5"), ("ks", "1.0")]),
+            probe_line(&[("ratio", "0.5"), ("ks", "2.0")]),
+            probe_line(&[("ratio", "0.1"), ("ks", "2.0")])
+        ]
     );
 }
 
@@ -244,7 +276,10 @@ fn unit_word_that_is_a_key_starts_the_next_argument() {
 #[test]
 fn unit_word_that_is_a_flag() {
     assert_eq!(checked_log("probe ratio 0.5 s\n"), [probe_line(&[("ratio", "0.5"), ("s", "true")])]);
-    assert_eq!(checked_log("probe ratio 0.5 s ks 1 N/m\n"), [probe_line(&[("ratio", "0.5"), ("ks", "1.0"), ("s", "true")])]);
+    assert_eq!(
+        checked_log("probe ratio 0.5 s ks 1 N/m\n"),
+        [probe_line(&[("ratio", "0.5"), ("ks", "1.0"), ("s", "true")])]
+    );
     assert_eq!(checked_log("probe time 2 s\n"), [probe_line(&[("time", "2.0")])]);
     assert_eq!(checked_log("probe time 2 s s\n"), [probe_line(&[("time", "2.0"), ("s", "true")])]);
 }

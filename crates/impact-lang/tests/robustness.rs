@@ -4,7 +4,7 @@
 
 mod common;
 
-use impact_lang::{check_bytes, Diagnostic};
+use impact_lang::{Diagnostic, check_bytes};
 use proptest::prelude::*;
 use std::time::{Duration, Instant};
 
@@ -65,7 +65,10 @@ fn unterminated_strings() {
 
 #[test]
 fn unbalanced_loops() {
-    let d = located(b"loop i (1, 3)\n  loop j (1, 3)\n    print i\nendloop\nendloop\nendloop\nendif\n", "impact::parse::block");
+    let d = located(
+        b"loop i (1, 3)\n  loop j (1, 3)\n    print i\nendloop\nendloop\nendloop\nendif\n",
+        "impact::parse::block",
+    );
     assert!(d.iter().any(|x| x.line == 6), "the third endloop closes nothing");
     located(b"loop while true\nif true\n", "impact::parse::block");
 }
@@ -134,10 +137,68 @@ fn long_line_and_continuations() {
 }
 
 const TOKENS: &[&str] = &[
-    "x", "y", "h_d", "material", "wall", "plane", "cylinder", "print", "assert", "on", "cycle", "call", "fun", "endfun",
-    "return", "if", "else", "endif", "loop", "while", "endloop", "break", "include", "global", "define", "(", ")",
-    "[", "]", ",", "=", "==", "+", "-", "*", "/", "^", "<", ">=", "and", "not", "1", "2.5e3", "150", "mm", "kg/m^3",
-    "N/m", "deg", "\"s\"", "'t", "\n", "\n", "...\n", ";c\n", " ", "sqrt", "f(", "mech.time", "\\", "true", "none", "\0",
+    "x",
+    "y",
+    "h_d",
+    "material",
+    "wall",
+    "plane",
+    "cylinder",
+    "print",
+    "assert",
+    "on",
+    "cycle",
+    "call",
+    "fun",
+    "endfun",
+    "return",
+    "if",
+    "else",
+    "endif",
+    "loop",
+    "while",
+    "endloop",
+    "break",
+    "include",
+    "global",
+    "define",
+    "(",
+    ")",
+    "[",
+    "]",
+    ",",
+    "=",
+    "==",
+    "+",
+    "-",
+    "*",
+    "/",
+    "^",
+    "<",
+    ">=",
+    "and",
+    "not",
+    "1",
+    "2.5e3",
+    "150",
+    "mm",
+    "kg/m^3",
+    "N/m",
+    "deg",
+    "\"s\"",
+    "'t",
+    "\n",
+    "\n",
+    "...\n",
+    ";c\n",
+    " ",
+    "sqrt",
+    "f(",
+    "mech.time",
+    "\\",
+    "true",
+    "none",
+    "\0",
 ];
 
 proptest! {

@@ -35,8 +35,14 @@ fn vector_unit_in_command_arguments() {
     clean(src);
     assert_eq!(log(src), ["wall plane [0.1, 0.0, 0.2] [0.0, 0.0, 1.0] -"]);
     // Tight, with a tab, and followed by further keys.
-    assert_eq!(log("wall plane origin (150, 0, 25)mm normal (0, 0, 1)\n"), ["wall plane [0.15, 0.0, 0.025] [0.0, 0.0, 1.0] -"]);
-    assert_eq!(log("wall plane origin (1, 2, 3)\tcm normal (0, 1, 0) material steel\n"), ["wall plane [0.01, 0.02, 0.03] [0.0, 1.0, 0.0] steel"]);
+    assert_eq!(
+        log("wall plane origin (150, 0, 25)mm normal (0, 0, 1)\n"),
+        ["wall plane [0.15, 0.0, 0.025] [0.0, 0.0, 1.0] -"]
+    );
+    assert_eq!(
+        log("wall plane origin (1, 2, 3)\tcm normal (0, 1, 0) material steel\n"),
+        ["wall plane [0.01, 0.02, 0.03] [0.0, 1.0, 0.0] steel"]
+    );
 }
 
 /// In expressions: the conversion is the literal's, so `(150, 0, 25) mm` equals
@@ -60,7 +66,9 @@ fn vector_unit_in_expressions() {
 /// `(2 + 3) mm` is 5 mm (0.005 m); a grouped pure-number variable gets the unit too.
 #[test]
 fn unit_after_grouped_scalar() {
-    let o = out("h_mm = 150\nh = (h_mm) mm\nprint (2 + 3) mm, h, (2 + 3) mm * 2\nwall cylinder radius (h_mm / 2) mm height (0.3) m\n");
+    let o = out(
+        "h_mm = 150\nh = (h_mm) mm\nprint (2 + 3) mm, h, (2 + 3) mm * 2\nwall cylinder radius (h_mm / 2) mm height (0.3) m\n",
+    );
     assert_eq!(o, "0.005 m 0.15 m 0.01 m\n");
     assert_eq!(log("wall cylinder radius (75) mm height (0.3) m\n"), ["wall cylinder r=0.075 h=0.3"]);
 }
@@ -90,7 +98,11 @@ fn bare_zero_fits_any_dimension() {
     clean(src);
     assert_eq!(
         log(src),
-        ["material b density=0 kn=0 ks=0 friction=0.5", "wall cylinder r=0 h=1", "wall plane [0.0, 0.0, 0.0] [0.0, 0.0, 1.0] -"]
+        [
+            "material b density=0 kn=0 ks=0 friction=0.5",
+            "wall cylinder r=0 h=1",
+            "wall plane [0.0, 0.0, 0.0] [0.0, 0.0, 1.0] -"
+        ]
     );
 }
 
@@ -159,7 +171,10 @@ fn nested_groups_with_units_parse_fast() {
 /// still ends an item.
 #[test]
 fn unit_words_that_are_keys_start_the_next_argument() {
-    for src in ["material b density 1 kg/m^3 friction 0.5 ks 5e7 N/m\n", "material b density 1 kg/m^3 friction 0.5, ks 5e7 N/m\n"] {
+    for src in [
+        "material b density 1 kg/m^3 friction 0.5 ks 5e7 N/m\n",
+        "material b density 1 kg/m^3 friction 0.5, ks 5e7 N/m\n",
+    ] {
         clean(src);
         assert_eq!(log(src), ["material b density=1 kn=100000000 ks=50000000 friction=0.5"]);
     }

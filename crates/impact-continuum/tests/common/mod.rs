@@ -30,7 +30,15 @@ pub fn e_oed(e: f64, nu: f64) -> f64 {
 
 /// A column `nx x nx x nz` of side `w` and height `h` with lateral rollers (x fixed on the x
 /// faces, y on the y faces) and, if `fixed_base`, the base fixed vertically.
-pub fn column(w: f64, h: f64, nx: usize, nz: usize, material: ZoneMaterial, settings: ModelSettings, fixed_base: bool) -> ContinuumModel {
+pub fn column(
+    w: f64,
+    h: f64,
+    nx: usize,
+    nz: usize,
+    material: ZoneMaterial,
+    settings: ModelSettings,
+    fixed_base: bool,
+) -> ContinuumModel {
     let mesh = HexMesh::boxed(Vec3::zeros(), Vec3::new(w, w, h), [nx, nx, nz], 0).unwrap();
     let mut m = ContinuumModel::new(mesh, vec![material], settings).unwrap();
     m.support("xmin", Support::Roller(0)).unwrap();
@@ -46,6 +54,8 @@ pub fn column(w: f64, h: f64, nx: usize, nz: usize, material: ZoneMaterial, sett
 /// Index of the zone of a `1 x 1 x nz` column whose centre is closest to elevation `z`.
 pub fn column_zone_at(m: &ContinuumModel, z: f64) -> usize {
     (0..m.zone_count())
-        .min_by(|&a, &b| (m.zone_centroid(a).unwrap().z - z).abs().total_cmp(&(m.zone_centroid(b).unwrap().z - z).abs()))
+        .min_by(|&a, &b| {
+            (m.zone_centroid(a).unwrap().z - z).abs().total_cmp(&(m.zone_centroid(b).unwrap().z - z).abs())
+        })
         .unwrap()
 }

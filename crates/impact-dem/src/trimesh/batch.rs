@@ -94,42 +94,29 @@ impl MeshContactBatch {
         if self.chunks.len() < nchunks {
             self.chunks.resize_with(nchunks, ChunkBuffers::default);
         }
-        let skin = if self.skin.is_finite() && self.skin > 0.0 {
-            self.skin
-        } else {
-            0.0
-        };
+        let skin = if self.skin.is_finite() && self.skin > 0.0 { self.skin } else { 0.0 };
         if skin > 0.0 {
             self.track_deformation(mesh, skin);
         }
         let bounds = (skin == 0.0).then(|| mesh.world_bounds());
-        self.chunks[..nchunks]
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(k, buf)| {
-                let range = k * CHUNK..((k + 1) * CHUNK).min(n);
-                buf.out.clear();
-                if skin > 0.0 {
-                    buf.query_listed(
-                        mesh,
-                        &centres[range.clone()],
-                        &radii[range],
-                        k * CHUNK,
-                        skin,
-                    );
-                    return;
+        self.chunks[..nchunks].par_iter_mut().enumerate().for_each(|(k, buf)| {
+            let range = k * CHUNK..((k + 1) * CHUNK).min(n);
+            buf.out.clear();
+            if skin > 0.0 {
+                buf.query_listed(mesh, &centres[range.clone()], &radii[range], k * CHUNK, skin);
+                return;
+            }
+            let (lo, hi) = bounds.unwrap_or_default();
+            for i in range {
+                let (c, r) = (&centres[i], radii[i]);
+                if (0..3).any(|a| c[a] + r < lo[a] || c[a] - r > hi[a]) {
+                    continue;
                 }
-                let (lo, hi) = bounds.unwrap_or_default();
-                for i in range {
-                    let (c, r) = (&centres[i], radii[i]);
-                    if (0..3).any(|a| c[a] + r < lo[a] || c[a] - r > hi[a]) {
-                        continue;
-                    }
-                    buf.found.clear();
-                    mesh.sphere_contacts(c, r, &mut buf.scratch, &mut buf.found);
-                    buf.out.extend(buf.found.iter().map(|m| (i as u32, *m)));
-                }
-            });
+                buf.found.clear();
+                mesh.sphere_contacts(c, r, &mut buf.scratch, &mut buf.found);
+                buf.out.extend(buf.found.iter().map(|m| (i as u32, *m)));
+            }
+        });
         self.contacts.clear();
         for buf in &self.chunks[..nchunks] {
             self.contacts.extend_from_slice(&buf.out);
@@ -138,14 +125,7 @@ impl MeshContactBatch {
 }
 
 impl ChunkBuffers {
-    fn query_listed(
-        &mut self,
-        mesh: &TriMesh,
-        centres: &[Vector3<f64>],
-        radii: &[f64],
-        first: usize,
-        skin: f64,
-    ) {
+    fn query_listed(&mut self, mesh: &TriMesh, centres: &[Vector3<f64>], radii: &[f64], first: usize, skin: f64) {
         let lists = &mut self.lists;
         // Every sphere is checked at every step: a mesh in the world frame (the deformable
         // walls) skips the transform, which is exact then.
@@ -177,25 +157,15 @@ impl ChunkBuffers {
             lists.skin = skin;
             lists.valid = true;
         }
-        let MeshQueryScratch {
-            candidates, kept, ..
-        } = &mut self.scratch;
+        let MeshQueryScratch { candidates, kept, .. } = &mut self.scratch;
         for (k, (c, &r)) in centres.iter().zip(radii).enumerate() {
             let tris = &lists.tris[lists.start[k] as usize..lists.start[k + 1] as usize];
             if tris.is_empty() {
                 continue;
             }
             self.found.clear();
-            mesh.contacts_among(
-                &local(c),
-                r,
-                tris,
-                candidates,
-                kept,
-                &mut self.found,
-            );
-            self.out
-                .extend(self.found.iter().map(|m| ((first + k) as u32, *m)));
+            mesh.contacts_among(&local(c), r, tris, candidates, kept, &mut self.found);
+            self.out.extend(self.found.iter().map(|m| ((first + k) as u32, *m)));
         }
     }
 }

@@ -25,25 +25,14 @@ pub(crate) struct Bvh {
 impl Bvh {
     /// Build over triangle boxes `(lo, hi)`.
     pub(crate) fn build(boxes: &[(Vector3<f64>, Vector3<f64>)]) -> Bvh {
-        let mut bvh = Bvh {
-            nodes: Vec::new(),
-            order: (0..boxes.len() as u32).collect(),
-        };
+        let mut bvh = Bvh { nodes: Vec::new(), order: (0..boxes.len() as u32).collect() };
         if boxes.is_empty() {
             return bvh;
         }
-        bvh.nodes.push(Node {
-            lo: Vector3::zeros(),
-            hi: Vector3::zeros(),
-            first: 0,
-            count: 0,
-        });
+        bvh.nodes.push(Node { lo: Vector3::zeros(), hi: Vector3::zeros(), first: 0, count: 0 });
         let mut work = vec![(0usize, 0usize, boxes.len())];
         while let Some((node, start, end)) = work.pop() {
-            let (mut lo, mut hi) = (
-                Vector3::repeat(f64::INFINITY),
-                Vector3::repeat(f64::NEG_INFINITY),
-            );
+            let (mut lo, mut hi) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
             for &t in &bvh.order[start..end] {
                 lo = lo.inf(&boxes[t as usize].0);
                 hi = hi.sup(&boxes[t as usize].1);
@@ -58,17 +47,11 @@ impl Bvh {
             let axis = (hi - lo).imax();
             let centre = |t: u32| boxes[t as usize].0[axis] + boxes[t as usize].1[axis];
             // Total order with index tie-break keeps the tree independent of sort internals.
-            bvh.order[start..end]
-                .sort_unstable_by(|&a, &b| centre(a).total_cmp(&centre(b)).then(a.cmp(&b)));
+            bvh.order[start..end].sort_unstable_by(|&a, &b| centre(a).total_cmp(&centre(b)).then(a.cmp(&b)));
             let mid = start + (end - start) / 2;
             let left = bvh.nodes.len();
             for _ in 0..2 {
-                bvh.nodes.push(Node {
-                    lo,
-                    hi,
-                    first: 0,
-                    count: 0,
-                });
+                bvh.nodes.push(Node { lo, hi, first: 0, count: 0 });
             }
             bvh.nodes[node].first = left as u32;
             work.push((left + 1, mid, end));
@@ -84,10 +67,7 @@ impl Bvh {
     pub(crate) fn refit(&mut self, tri_box: impl Fn(u32) -> (Vector3<f64>, Vector3<f64>)) {
         for k in (0..self.nodes.len()).rev() {
             let (first, count) = (self.nodes[k].first as usize, self.nodes[k].count as usize);
-            let (mut lo, mut hi) = (
-                Vector3::repeat(f64::INFINITY),
-                Vector3::repeat(f64::NEG_INFINITY),
-            );
+            let (mut lo, mut hi) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
             if count > 0 {
                 for &t in &self.order[first..first + count] {
                     let (a, b) = tri_box(t);
@@ -107,13 +87,7 @@ impl Bvh {
 
     /// Append to `out` every triangle whose box overlaps the box [lo, hi] (in tree order,
     /// deterministic). `stack` is scratch.
-    pub(crate) fn query(
-        &self,
-        lo: &Vector3<f64>,
-        hi: &Vector3<f64>,
-        stack: &mut Vec<u32>,
-        out: &mut Vec<u32>,
-    ) {
+    pub(crate) fn query(&self, lo: &Vector3<f64>, hi: &Vector3<f64>, stack: &mut Vec<u32>, out: &mut Vec<u32>) {
         if self.nodes.is_empty() {
             return;
         }

@@ -94,24 +94,15 @@ impl TriMesh {
         let c = self.pose.inverse_transform_point(&(*centre).into()).coords;
         let r = Vector3::repeat(radius);
         scratch.triangles.clear();
-        self.bvh.query(
-            &(c - r),
-            &(c + r),
-            &mut scratch.stack,
-            &mut scratch.triangles,
-        );
-        let MeshQueryScratch {
-            triangles,
-            candidates,
-            kept,
-            ..
-        } = scratch;
+        self.bvh.query(&(c - r), &(c + r), &mut scratch.stack, &mut scratch.triangles);
+        let MeshQueryScratch { triangles, candidates, kept, .. } = scratch;
         self.contacts_among(&c, radius, triangles, candidates, kept, out)
     }
 
     /// Whether the mesh frame is the world frame (no translation, no rotation).
     pub(crate) fn pose_is_identity(&self) -> bool {
-        self.pose.translation.vector == Vector3::zeros() && self.pose.rotation.coords == nalgebra::Vector4::new(0.0, 0.0, 0.0, 1.0)
+        self.pose.translation.vector == Vector3::zeros()
+            && self.pose.rotation.coords == nalgebra::Vector4::new(0.0, 0.0, 0.0, 1.0)
     }
 
     /// Mesh-frame centre of a world point [m].
@@ -130,12 +121,7 @@ impl TriMesh {
     ) {
         let r = Vector3::repeat(reach);
         scratch.triangles.clear();
-        self.bvh.query(
-            &(c - r),
-            &(c + r),
-            &mut scratch.stack,
-            &mut scratch.triangles,
-        );
+        self.bvh.query(&(c - r), &(c + r), &mut scratch.stack, &mut scratch.triangles);
         let reach2 = reach * reach;
         out.extend(scratch.triangles.iter().copied().filter(|&t| {
             let [a, b, cc] = self.triangles[t as usize].map(|i| self.vertices[i as usize]);
@@ -174,18 +160,8 @@ impl TriMesh {
             }
             let dist = d2.sqrt();
             // A centre exactly on the surface has no direction: use the face normal.
-            let normal = if dist > 1e-12 * radius {
-                d / dist
-            } else {
-                self.normals[t as usize]
-            };
-            candidates.push(Candidate {
-                triangle: t,
-                feature,
-                point: q,
-                normal,
-                overlap: radius - dist,
-            });
+            let normal = if dist > 1e-12 * radius { d / dist } else { self.normals[t as usize] };
+            candidates.push(Candidate { triangle: t, feature, point: q, normal, overlap: radius - dist });
         }
         candidates.sort_unstable_by(|x, y| {
             y.overlap
@@ -203,23 +179,17 @@ impl TriMesh {
                 TriangleFeature::Face => false,
                 TriangleFeature::Edge(k) => {
                     let e = self.edges[cand.triangle as usize][k as usize];
-                    cands[..i]
-                        .iter()
-                        .any(|d| self.edges[d.triangle as usize].contains(&e))
+                    cands[..i].iter().any(|d| self.edges[d.triangle as usize].contains(&e))
                 }
                 TriangleFeature::Vertex(k) => {
                     let v = self.triangles[cand.triangle as usize][k as usize];
-                    cands[..i]
-                        .iter()
-                        .any(|d| self.triangles[d.triangle as usize].contains(&v))
+                    cands[..i].iter().any(|d| self.triangles[d.triangle as usize].contains(&v))
                 }
             };
             if shared {
                 continue;
             }
-            let same_region = kept
-                .iter()
-                .any(|&k| cands[k].normal.dot(&cand.normal) >= cos_smooth);
+            let same_region = kept.iter().any(|&k| cands[k].normal.dot(&cand.normal) >= cos_smooth);
             if same_region {
                 continue;
             }
@@ -241,9 +211,7 @@ impl TriMesh {
         match f {
             TriangleFeature::Face => ContactFeature::Face,
             TriangleFeature::Edge(k) => ContactFeature::Edge(self.edges[t as usize][k as usize]),
-            TriangleFeature::Vertex(k) => {
-                ContactFeature::Vertex(self.triangles[t as usize][k as usize])
-            }
+            TriangleFeature::Vertex(k) => ContactFeature::Vertex(self.triangles[t as usize][k as usize]),
         }
     }
 }

@@ -99,14 +99,8 @@ pub(crate) struct Soup {
 /// Read a mesh file, choosing the format by extension (.stl / .obj, any case).
 pub(crate) fn read_soup(path: &Path) -> Result<Soup, MeshError> {
     let file = path.display().to_string();
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    let bytes = std::fs::read(path).map_err(|source| MeshError::Io {
-        file: file.clone(),
-        source,
-    })?;
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    let bytes = std::fs::read(path).map_err(|source| MeshError::Io { file: file.clone(), source })?;
     match ext.as_deref() {
         Some("stl") => parse_stl(&bytes, &file),
         Some("obj") => parse_obj(&bytes, &file),
@@ -120,11 +114,7 @@ fn strip_bom(bytes: &[u8]) -> &[u8] {
 }
 
 fn syntax(file: &str, line: usize, message: impl Into<String>) -> MeshError {
-    MeshError::Syntax {
-        file: file.to_string(),
-        line,
-        message: message.into(),
-    }
+    MeshError::Syntax { file: file.to_string(), line, message: message.into() }
 }
 
 fn number(file: &str, line: usize, tok: Option<&str>, what: &str) -> Result<f64, MeshError> {
@@ -139,18 +129,11 @@ fn number(file: &str, line: usize, tok: Option<&str>, what: &str) -> Result<f64,
 /// Parse STL bytes: binary when the size matches the facet count in the header, otherwise
 /// ASCII when the text starts with `solid`.
 pub(crate) fn parse_stl(bytes: &[u8], file: &str) -> Result<Soup, MeshError> {
-    let binary_size = (bytes.len() >= 84).then(|| {
-        84 + 50
-            * u64::from(u32::from_le_bytes([
-                bytes[80], bytes[81], bytes[82], bytes[83],
-            ]))
-    });
+    let binary_size = (bytes.len() >= 84)
+        .then(|| 84 + 50 * u64::from(u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]])));
     let starts_solid = {
         let text = strip_bom(bytes);
-        let t = text
-            .iter()
-            .position(|b| !b.is_ascii_whitespace())
-            .unwrap_or(text.len());
+        let t = text.iter().position(|b| !b.is_ascii_whitespace()).unwrap_or(text.len());
         text[t..].starts_with(b"solid")
     };
     match binary_size {
@@ -159,18 +142,11 @@ pub(crate) fn parse_stl(bytes: &[u8], file: &str) -> Result<Soup, MeshError> {
         Some(n) if n < bytes.len() as u64 => parse_binary_stl(bytes, file),
         Some(n) => Err(MeshError::BadStl {
             file: file.into(),
-            message: format!(
-                "binary header promises {} bytes but the file has {}",
-                n,
-                bytes.len()
-            ),
+            message: format!("binary header promises {} bytes but the file has {}", n, bytes.len()),
         }),
         None => Err(MeshError::BadStl {
             file: file.into(),
-            message: format!(
-                "{} bytes: too short for binary STL and no `solid` keyword",
-                bytes.len()
-            ),
+            message: format!("{} bytes: too short for binary STL and no `solid` keyword", bytes.len()),
         }),
     }
 }
@@ -179,8 +155,7 @@ fn parse_binary_stl(bytes: &[u8], file: &str) -> Result<Soup, MeshError> {
     let n = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize;
     let mut raw = Vec::with_capacity(n * 3);
     let mut origins = Vec::with_capacity(n);
-    let f32_at =
-        |o: usize| f32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]);
+    let f32_at = |o: usize| f32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]);
     for i in 0..n {
         let base = 84 + 50 * i + 12; // skip the stored normal: it is recomputed
         for v in 0..3 {
@@ -221,11 +196,7 @@ fn parse_ascii_stl(bytes: &[u8], file: &str) -> Result<Soup, MeshError> {
             "solid" if ln == 1 || raw.is_empty() && in_facet.is_none() => {}
             "facet" => {
                 if in_facet.is_some() {
-                    return Err(syntax(
-                        file,
-                        ln,
-                        "`facet` inside a facet (missing `endfacet`)",
-                    ));
+                    return Err(syntax(file, ln, "`facet` inside a facet (missing `endfacet`)"));
                 }
                 if tok.next() != Some("normal") {
                     return Err(syntax(file, ln, "expected `facet normal nx ny nz`"));
@@ -257,11 +228,7 @@ fn parse_ascii_stl(bytes: &[u8], file: &str) -> Result<Soup, MeshError> {
                     return Err(syntax(file, ln, "`endfacet` without `facet`"));
                 };
                 if loop_vertices != 3 {
-                    return Err(syntax(
-                        file,
-                        ln,
-                        format!("facet has {loop_vertices} vertices, expected 3"),
-                    ));
+                    return Err(syntax(file, ln, format!("facet has {loop_vertices} vertices, expected 3")));
                 }
                 origins.push(format!("{start}"));
                 in_facet = None;
@@ -282,21 +249,10 @@ fn parse_ascii_stl(bytes: &[u8], file: &str) -> Result<Soup, MeshError> {
 }
 
 /// Weld a soup of 3 vertices per triangle.
-fn soup_from_raw(
-    raw: Vec<Vector3<f64>>,
-    origins: Vec<String>,
-    file: &str,
-) -> Result<Soup, MeshError> {
+fn soup_from_raw(raw: Vec<Vector3<f64>>, origins: Vec<String>, file: &str) -> Result<Soup, MeshError> {
     let (vertices, map) = weld(&raw);
     let triangles = map.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
-    finish(
-        Soup {
-            vertices,
-            triangles,
-            origins,
-        },
-        file,
-    )
+    finish(Soup { vertices, triangles, origins }, file)
 }
 
 /// Parse Wavefront OBJ bytes: `v` and `f` lines (polygons fan-triangulated, negative indices,
@@ -322,9 +278,7 @@ pub(crate) fn parse_obj(bytes: &[u8], file: &str) -> Result<Soup, MeshError> {
                 face.clear();
                 for t in tok {
                     let idx = t.split('/').next().unwrap_or("");
-                    let i: i64 = idx
-                        .parse()
-                        .map_err(|_| syntax(file, ln, format!("bad vertex index `{t}`")))?;
+                    let i: i64 = idx.parse().map_err(|_| syntax(file, ln, format!("bad vertex index `{t}`")))?;
                     let n = raw.len() as i64;
                     let resolved = if i > 0 { i - 1 } else { n + i };
                     if i == 0 || resolved < 0 || resolved >= n {
@@ -338,11 +292,7 @@ pub(crate) fn parse_obj(bytes: &[u8], file: &str) -> Result<Soup, MeshError> {
                     face.push(resolved as u32);
                 }
                 if face.len() < 3 {
-                    return Err(syntax(
-                        file,
-                        ln,
-                        format!("face has {} vertices, needs 3", face.len()),
-                    ));
+                    return Err(syntax(file, ln, format!("face has {} vertices, needs 3", face.len())));
                 }
                 for j in 1..face.len() - 1 {
                     triangles.push([face[0], face[j], face[j + 1]]);
@@ -358,14 +308,7 @@ pub(crate) fn parse_obj(bytes: &[u8], file: &str) -> Result<Soup, MeshError> {
             *v = map[*v as usize];
         }
     }
-    finish(
-        Soup {
-            vertices,
-            triangles,
-            origins,
-        },
-        file,
-    )
+    finish(Soup { vertices, triangles, origins }, file)
 }
 
 /// Reject empty meshes and zero-area faces. `origins` holds the line (or `facet N`).
@@ -375,10 +318,7 @@ fn finish(soup: Soup, file: &str) -> Result<Soup, MeshError> {
     }
     for (t, o) in soup.triangles.iter().zip(&soup.origins) {
         if is_degenerate(&soup.vertices, t) {
-            return Err(MeshError::DegenerateFace {
-                file: file.into(),
-                location: o.clone(),
-            });
+            return Err(MeshError::DegenerateFace { file: file.into(), location: o.clone() });
         }
     }
     Ok(soup)
@@ -390,10 +330,7 @@ pub(crate) fn is_degenerate(v: &[Vector3<f64>], t: &[u32; 3]) -> bool {
     if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
         return true;
     }
-    let l2 = (b - a)
-        .norm_squared()
-        .max((c - b).norm_squared())
-        .max((a - c).norm_squared());
+    let l2 = (b - a).norm_squared().max((c - b).norm_squared()).max((a - c).norm_squared());
     let area2 = (b - a).cross(&(c - a)).norm();
     area2.is_nan() || area2 <= 1e-12 * l2
 }
@@ -402,19 +339,12 @@ pub(crate) fn is_degenerate(v: &[Vector3<f64>], t: &[u32; 3]) -> bool {
 /// (in order of first appearance) and the map from input to output index. Deterministic:
 /// a BTreeMap over quantised cells, neighbours searched in fixed order.
 pub(crate) fn weld(raw: &[Vector3<f64>]) -> (Vec<Vector3<f64>>, Vec<u32>) {
-    let (mut lo, mut hi) = (
-        Vector3::repeat(f64::INFINITY),
-        Vector3::repeat(f64::NEG_INFINITY),
-    );
+    let (mut lo, mut hi) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
     for p in raw {
         lo = lo.inf(p);
         hi = hi.sup(p);
     }
-    let diag = if raw.is_empty() {
-        0.0
-    } else {
-        (hi - lo).norm()
-    };
+    let diag = if raw.is_empty() { 0.0 } else { (hi - lo).norm() };
     let tol = (1e-9 * diag).max(f64::MIN_POSITIVE);
     let cell = |p: &Vector3<f64>| -> [i64; 3] {
         // Saturating float->int casts: huge coordinates land in the edge cells, still correct.
@@ -429,11 +359,7 @@ pub(crate) fn weld(raw: &[Vector3<f64>]) -> (Vec<Vector3<f64>>, Vec<u32>) {
         'search: for dx in -1i64..=1 {
             for dy in -1i64..=1 {
                 for dz in -1i64..=1 {
-                    let key = [
-                        c[0].saturating_add(dx),
-                        c[1].saturating_add(dy),
-                        c[2].saturating_add(dz),
-                    ];
+                    let key = [c[0].saturating_add(dx), c[1].saturating_add(dy), c[2].saturating_add(dz)];
                     if let Some(list) = grid.get(&key) {
                         for &u in list {
                             if (unique[u as usize] - p).norm() <= tol {

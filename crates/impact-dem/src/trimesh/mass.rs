@@ -18,14 +18,8 @@ pub(crate) struct VolumeIntegrals {
 /// (relative to o): volume d/6, first moment d/24 (a + b + c), second moment
 /// d/120 (a a^T + b b^T + c c^T + s s^T) with s = a + b + c (Tonon 2004, J. Math. Stat. 1).
 /// The reference o is the bounding-box centre, which keeps the sums well conditioned.
-pub(crate) fn volume_integrals(
-    vertices: &[Vector3<f64>],
-    triangles: &[[u32; 3]],
-) -> VolumeIntegrals {
-    let (mut lo, mut hi) = (
-        Vector3::repeat(f64::INFINITY),
-        Vector3::repeat(f64::NEG_INFINITY),
-    );
+pub(crate) fn volume_integrals(vertices: &[Vector3<f64>], triangles: &[[u32; 3]]) -> VolumeIntegrals {
+    let (mut lo, mut hi) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
     for p in vertices {
         lo = lo.inf(p);
         hi = hi.sup(p);
@@ -40,17 +34,12 @@ pub(crate) fn volume_integrals(
         let s = a + b + c;
         vol6 += d;
         first24 += s * d;
-        second120 +=
-            (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose()) * d;
+        second120 += (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose()) * d;
     }
     let volume = vol6 / 6.0;
     let rel_centroid = first24 / 24.0 / volume;
     let covariance = second120 / 120.0 - rel_centroid * rel_centroid.transpose() * volume;
-    VolumeIntegrals {
-        volume,
-        centroid: rel_centroid + o,
-        covariance,
-    }
+    VolumeIntegrals { volume, centroid: rel_centroid + o, covariance }
 }
 
 /// Inertia tensor [kg m^2] from the second moment about the centroid at `density` [kg/m^3]:

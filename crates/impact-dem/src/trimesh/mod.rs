@@ -27,12 +27,7 @@ pub const DEFAULT_SMOOTH_ANGLE: f64 = 10.0 * std::f64::consts::PI / 180.0;
 
 /// Barycentric weights `(1 - u - v, u, v)` of the projection of `p` on the plane of
 /// triangle (a, b, c), from the 2x2 normal equations; a degenerate triangle gives 1/3 each.
-pub fn triangle_barycentric(
-    p: &Vector3<f64>,
-    a: &Vector3<f64>,
-    b: &Vector3<f64>,
-    c: &Vector3<f64>,
-) -> [f64; 3] {
+pub fn triangle_barycentric(p: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>, c: &Vector3<f64>) -> [f64; 3] {
     let (e1, e2, r) = (b - a, c - a, p - a);
     let (a11, a12, a22) = (e1.dot(&e1), e1.dot(&e2), e2.dot(&e2));
     let (b1, b2) = (e1.dot(&r), e2.dot(&r));
@@ -89,11 +84,7 @@ impl TriMesh {
     pub fn read(path: impl AsRef<Path>) -> Result<TriMesh, MeshError> {
         let path = path.as_ref();
         let soup = io::read_soup(path)?;
-        Ok(Self::build(
-            path.display().to_string(),
-            soup.vertices,
-            soup.triangles,
-        ))
+        Ok(Self::build(path.display().to_string(), soup.vertices, soup.triangles))
     }
 
     /// Parse STL bytes; `name` labels errors.
@@ -136,18 +127,9 @@ impl TriMesh {
             }
         }
         let (vertices, map) = io::weld(&vertices);
-        let triangles: Vec<[u32; 3]> = triangles
-            .iter()
-            .map(|t| t.map(|i| map[i as usize]))
-            .collect();
-        if let Some(i) = triangles
-            .iter()
-            .position(|t| io::is_degenerate(&vertices, t))
-        {
-            return Err(MeshError::DegenerateFace {
-                file: name.into(),
-                location: format!("triangle {i}"),
-            });
+        let triangles: Vec<[u32; 3]> = triangles.iter().map(|t| t.map(|i| map[i as usize])).collect();
+        if let Some(i) = triangles.iter().position(|t| io::is_degenerate(&vertices, t)) {
+            return Err(MeshError::DegenerateFace { file: name.into(), location: format!("triangle {i}") });
         }
         Ok(Self::build(name.into(), vertices, triangles))
     }
@@ -292,10 +274,7 @@ impl TriMesh {
 
     /// World-frame axis-aligned bounds of the mesh `(lo, hi)` [m] (for broad-phase culling).
     pub fn world_bounds(&self) -> (Vector3<f64>, Vector3<f64>) {
-        let (mut lo, mut hi) = (
-            Vector3::repeat(f64::INFINITY),
-            Vector3::repeat(f64::NEG_INFINITY),
-        );
+        let (mut lo, mut hi) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
         for p in &self.vertices {
             let w = self.pose.transform_point(&(*p).into()).coords;
             lo = lo.inf(&w);
@@ -323,16 +302,10 @@ impl TriMesh {
     /// Mass properties of the solid at `density` [kg/m^3], mesh frame: volume, centroid,
     /// inertia about the centroid. Fails unless the mesh is closed and outward-oriented.
     pub fn mass_properties(&self, density: f64) -> Result<MassProperties, MeshError> {
-        self.check_closed().map_err(|source| MeshError::Topology {
-            file: self.name.clone(),
-            source,
-        })?;
+        self.check_closed().map_err(|source| MeshError::Topology { file: self.name.clone(), source })?;
         let vi = mass::volume_integrals(&self.vertices, &self.triangles);
         if vi.volume.is_nan() || vi.volume <= 0.0 {
-            return Err(MeshError::NonPositiveVolume {
-                file: self.name.clone(),
-                volume: vi.volume,
-            });
+            return Err(MeshError::NonPositiveVolume { file: self.name.clone(), volume: vi.volume });
         }
         Ok(MassProperties {
             mass: vi.volume * density,
@@ -344,10 +317,7 @@ impl TriMesh {
 
     /// Velocity of the mesh at a world point [m/s]: `v + omega x (p - origin)`.
     pub fn point_velocity(&self, point: &Vector3<f64>) -> Vector3<f64> {
-        self.velocity
-            + self
-                .angular_velocity
-                .cross(&(point - self.pose.translation.vector))
+        self.velocity + self.angular_velocity.cross(&(point - self.pose.translation.vector))
     }
 
     /// Make the mesh ride on a rigid body (a hammer or plate given by a mesh): the mesh frame

@@ -21,11 +21,7 @@ pub struct NearestPoint {
 
 impl TriMesh {
     /// Nearest surface point to world point `p` [m] (None for a non-finite point).
-    pub fn nearest_point(
-        &self,
-        p: &Vector3<f64>,
-        scratch: &mut MeshQueryScratch,
-    ) -> Option<NearestPoint> {
+    pub fn nearest_point(&self, p: &Vector3<f64>, scratch: &mut MeshQueryScratch) -> Option<NearestPoint> {
         if !p.iter().all(|x| x.is_finite()) {
             return None;
         }
@@ -37,11 +33,7 @@ impl TriMesh {
         })?;
         let [a, b, cc] = tri(t);
         let q = closest_point_on_triangle(&c, &a, &b, &cc).0;
-        Some(NearestPoint {
-            point: self.pose.transform_point(&q.into()).coords,
-            distance: d2.sqrt(),
-            triangle: t,
-        })
+        Some(NearestPoint { point: self.pose.transform_point(&q.into()).coords, distance: d2.sqrt(), triangle: t })
     }
 
     /// Generalised winding number of the mesh about world point `p` [-]: the summed solid

@@ -36,9 +36,7 @@ pub enum TopologyError {
         count: usize,
     },
     /// Two triangles traverse their shared edge in the same direction (one is flipped).
-    #[error(
-        "inconsistent orientation at edge {a}-{b} ({pa:?} to {pb:?}): triangles {t1} and {t2} both run {a}->{b}"
-    )]
+    #[error("inconsistent orientation at edge {a}-{b} ({pa:?} to {pb:?}): triangles {t1} and {t2} both run {a}->{b}")]
     InconsistentOrientation {
         /// First vertex index.
         a: u32,
@@ -93,10 +91,7 @@ pub(crate) fn triangle_edges(triangles: &[[u32; 3]]) -> (Vec<[u32; 3]>, usize) {
 /// Check that every edge is used by exactly two triangles running it in opposite directions
 /// (closed, edge-manifold, consistently oriented). Reports the first bad edge in sorted
 /// vertex-pair order. Vertex-manifoldness (two cones touching at a vertex) is not checked.
-pub(crate) fn check_closed(
-    vertices: &[Vector3<f64>],
-    triangles: &[[u32; 3]],
-) -> Result<(), TopologyError> {
+pub(crate) fn check_closed(vertices: &[Vector3<f64>], triangles: &[[u32; 3]]) -> Result<(), TopologyError> {
     let uses = edge_uses(triangles);
     let pos = |v: u32| {
         let p = vertices[v as usize];
@@ -112,13 +107,7 @@ pub(crate) fn check_closed(
         let group = &uses[i..j];
         match group.len() {
             1 => {
-                return Err(TopologyError::OpenEdge {
-                    a,
-                    b,
-                    pa: pos(a),
-                    pb: pos(b),
-                    triangle: group[0].3,
-                });
+                return Err(TopologyError::OpenEdge { a, b, pa: pos(a), pb: pos(b), triangle: group[0].3 });
             }
             2 if group[0].2 == group[1].2 => {
                 let (a, b) = if group[0].2 { (a, b) } else { (b, a) };
@@ -133,13 +122,7 @@ pub(crate) fn check_closed(
             }
             2 => {}
             n => {
-                return Err(TopologyError::NonManifoldEdge {
-                    a,
-                    b,
-                    pa: pos(a),
-                    pb: pos(b),
-                    count: n,
-                });
+                return Err(TopologyError::NonManifoldEdge { a, b, pa: pos(a), pb: pos(b), count: n });
             }
         }
         i = j;

@@ -134,10 +134,7 @@ impl BondedContacts {
 impl World {
     /// Adds a parallel-bond parameter set (validated).
     pub fn add_bond_params(&mut self, params: BondParams) -> DemResult<BondParamsId> {
-        params.validate().map_err(|e| DemError::InvalidParameter {
-            what: "parallel bond",
-            detail: e.to_string(),
-        })?;
+        params.validate().map_err(|e| DemError::InvalidParameter { what: "parallel bond", detail: e.to_string() })?;
         self.bonded.set.params.push(params);
         Ok(BondParamsId(self.bonded.set.params.len() as u32 - 1))
     }
@@ -245,7 +242,10 @@ impl World {
     pub fn set_sphere_density(&mut self, i: usize, density: f64) -> DemResult<()> {
         self.check_sphere(i)?;
         if !(density.is_finite() && density > 0.0) {
-            return Err(DemError::InvalidParameter { what: "density", detail: format!("{density} kg/m^3 must be positive") });
+            return Err(DemError::InvalidParameter {
+                what: "density",
+                detail: format!("{density} kg/m^3 must be positive"),
+            });
         }
         let s = &mut self.spheres;
         let r = s.radius[i];
@@ -459,12 +459,7 @@ fn linear_part(
     }
     let n = d / dist;
     let (cri, crj) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
-    let inp = ContactInput {
-        n,
-        dn,
-        vr: s.vel[i] - s.vel[j],
-        wr: s.omega[i] * cri + s.omega[j] * crj,
-    };
+    let inp = ContactInput { n, dn, vr: s.vel[i] - s.vel[j], wr: s.omega[i] * cri + s.omega[j] * crj };
     let o: ContactOutput = contact_force(consts, &inp, shear, dt);
     BondedOut {
         f: o.f,

@@ -219,8 +219,8 @@ impl World {
                 Some(PairLaw::Hertz { .. }) => {
                     let m = &self.materials[mat.0 as usize];
                     let g = m.young / (2.0 * (1.0 + m.poisson));
-                    let rayleigh = std::f64::consts::PI * s.radius[i] * (m.density / g).sqrt()
-                        / (0.1631 * m.poisson + 0.8766);
+                    let rayleigh =
+                        std::f64::consts::PI * s.radius[i] * (m.density / g).sqrt() / (0.1631 * m.poisson + 0.8766);
                     dt = dt.min(rayleigh);
                 }
                 _ => {}

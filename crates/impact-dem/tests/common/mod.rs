@@ -4,32 +4,13 @@
 use impact_dem::{Material, MaterialId, ModelKind, Vec3, WallShape, World};
 
 /// A Hertz material (frictionless unless `friction` > 0) [SI].
-pub fn hertz_material(
-    young: f64,
-    poisson: f64,
-    density: f64,
-    restitution: f64,
-    friction: f64,
-) -> Material {
-    Material {
-        density,
-        young,
-        poisson,
-        restitution,
-        friction,
-        ..Default::default()
-    }
+pub fn hertz_material(young: f64, poisson: f64, density: f64, restitution: f64, friction: f64) -> Material {
+    Material { density, young, poisson, restitution, friction, ..Default::default() }
 }
 
 /// A linear material [SI].
 pub fn linear_material(density: f64, kn: f64, ks: f64, friction: f64) -> Material {
-    Material {
-        density,
-        kn,
-        ks,
-        friction,
-        ..Default::default()
-    }
+    Material { density, kn, ks, friction, ..Default::default() }
 }
 
 /// World with one material used for spheres and walls, with `kind` for every pair.
@@ -42,14 +23,7 @@ pub fn world_one_material(m: Material, kind: ModelKind) -> (World, MaterialId) {
 
 /// Adds a floor z = 0 facing +z.
 pub fn add_floor(w: &mut World, mat: MaterialId) {
-    w.add_wall(
-        WallShape::Plane {
-            point: Vec3::zeros(),
-            normal: Vec3::z(),
-        },
-        mat,
-    )
-    .expect("wall");
+    w.add_wall(WallShape::Plane { point: Vec3::zeros(), normal: Vec3::z() }, mat).expect("wall");
 }
 
 /// Relative error |a - b| / |b|.
@@ -105,9 +79,7 @@ pub fn add_side_walls(w: &mut World, mat: MaterialId, l: f64) {
 pub fn lcg(seed: u64) -> impl FnMut() -> f64 {
     let mut s = seed;
     move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
+        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         (s >> 11) as f64 / (1u64 << 53) as f64
     }
 }

@@ -47,11 +47,7 @@ pub fn uv_sphere_mapped(n: usize, f: impl Fn(Vector3<f64>) -> Vector3<f64>) -> T
         let th = std::f64::consts::PI * i as f64 / n as f64;
         for j in 0..m {
             let ph = 2.0 * std::f64::consts::PI * j as f64 / m as f64;
-            v.push(f(Vector3::new(
-                th.sin() * ph.cos(),
-                th.sin() * ph.sin(),
-                th.cos(),
-            )));
+            v.push(f(Vector3::new(th.sin() * ph.cos(), th.sin() * ph.sin(), th.cos())));
         }
     }
     v.push(f(-Vector3::z()));
@@ -64,12 +60,7 @@ pub fn uv_sphere_mapped(n: usize, f: impl Fn(Vector3<f64>) -> Vector3<f64>) -> T
     }
     for i in 1..n - 1 {
         for j in 0..m {
-            let (a, b, c, d) = (
-                ring(i, j),
-                ring(i, j + 1),
-                ring(i + 1, j),
-                ring(i + 1, j + 1),
-            );
+            let (a, b, c, d) = (ring(i, j), ring(i, j + 1), ring(i + 1, j), ring(i + 1, j + 1));
             t.push([a, c, d]);
             t.push([a, d, b]);
         }

@@ -100,9 +100,7 @@ pub fn ellipsoid(axes: Vector3<f64>, levels: usize) -> TriMesh {
 pub fn rock_path() -> Option<std::path::PathBuf> {
     let base = std::env::var("IMPACT_SHARED_DIR")
         .map(std::path::PathBuf::from)
-        .unwrap_or_else(|_| {
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared")
-        });
+        .unwrap_or_else(|_| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
     let p = base.join("fixtures/meshes/rock1.obj");
     p.exists().then_some(p)
 }

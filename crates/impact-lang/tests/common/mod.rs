@@ -26,7 +26,8 @@ fn material(it: &mut Interpreter<TestHost>, a: &Args) -> Result<(), RuntimeError
 }
 
 fn wall_plane(it: &mut Interpreter<TestHost>, a: &Args) -> Result<(), RuntimeError> {
-    let line = format!("wall plane {:?} {:?} {}", a.vec3("origin"), a.vec3("normal"), a.opt_str("material").unwrap_or("-"));
+    let line =
+        format!("wall plane {:?} {:?} {}", a.vec3("origin"), a.vec3("normal"), a.opt_str("material").unwrap_or("-"));
     it.host.log.push(line);
     Ok(())
 }
@@ -92,7 +93,8 @@ fn probe(it: &mut Interpreter<TestHost>, a: &Args) -> Result<(), RuntimeError> {
 }
 
 fn fail(_it: &mut Interpreter<TestHost>, _a: &Args) -> Result<(), RuntimeError> {
-    Err(RuntimeError::host("the solver diverged (unbalanced force grew without bound)").with_help("reduce the time step"))
+    Err(RuntimeError::host("the solver diverged (unbalanced force grew without bound)")
+        .with_help("reduce the time step"))
 }
 
 fn mech_time(h: &mut TestHost, _: &[Value], _: Span) -> Result<Value, RuntimeError> {
@@ -158,7 +160,9 @@ pub fn registry() -> Registry<TestHost> {
     r.add_command(CommandSpec {
         path: "bond parallel",
         doc: "Parallel bond parameters.",
-        args: vec![ArgSpec::key("kn", ArgKind::Number(Dim::STIFFNESS_PER_AREA), "Normal stiffness per area [Pa/m]").required()],
+        args: vec![
+            ArgSpec::key("kn", ArgKind::Number(Dim::STIFFNESS_PER_AREA), "Normal stiffness per area [Pa/m]").required(),
+        ],
         run: bond_parallel,
     });
     r.add_command(CommandSpec {
@@ -198,8 +202,20 @@ pub fn registry() -> Registry<TestHost> {
         run: probe,
     });
     r.add_command(CommandSpec { path: "fail", doc: "Always fails (tests).", args: vec![], run: fail });
-    r.add_function(FunctionSpec { name: "mech.time", doc: "Simulated time [s]", params: vec![], returns: ArgKind::Number(Dim::TIME), run: mech_time });
-    r.add_function(FunctionSpec { name: "ball.count", doc: "Number of balls", params: vec![], returns: ArgKind::Number(Dim::NONE), run: ball_count });
+    r.add_function(FunctionSpec {
+        name: "mech.time",
+        doc: "Simulated time [s]",
+        params: vec![],
+        returns: ArgKind::Number(Dim::TIME),
+        run: mech_time,
+    });
+    r.add_function(FunctionSpec {
+        name: "ball.count",
+        doc: "Number of balls",
+        params: vec![],
+        returns: ArgKind::Number(Dim::NONE),
+        run: ball_count,
+    });
     r.add_function(FunctionSpec {
         name: "body.pos",
         doc: "Position of a named body [m]",
