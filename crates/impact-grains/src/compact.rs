@@ -92,7 +92,7 @@ pub struct SampleSpec {
     /// steps are long, they fall through first.
     pub shake_cycles: u64,
     /// Peak acceleration of the shaking, as a fraction of gravity [-] (1 = the grains weigh
-    /// nothing at the bottom of each cycle).
+    /// nothing at the top of each cycle, where the mould accelerates down at g).
     pub shake_amplitude: f64,
     /// Frequency of the shaking [Hz].
     pub shake_frequency: f64,
