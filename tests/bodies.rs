@@ -49,6 +49,39 @@ print "rest", z(body.pos("c")), norm(body.vel("c")), norm(body.spin("c"))
 
 /// A vertical-only body with a mesh face in free fall: v = -g t exactly in central
 /// differences, no sideways motion even when given a sideways velocity.
+/// `clump create ... fix_spin` holds the rotation and leaves the translation free: two
+/// identical lopsided dumbbells (one sphere 8 mm higher) fall onto a floor; before contact both
+/// fall freely (v = -g t), and after the lower sphere lands off the centre the free one turns
+/// while the fixed one keeps a spin of exactly zero and is stopped by the floor (no damping:
+/// it bounces).
+#[test]
+fn a_clump_with_fixed_spin_falls_without_turning() {
+    let script = r#"
+material m density 2500 kg/m^3 kn 1e5 N/m ks 1e5 N/m friction 0.5
+wall mesh file "floor.obj" material m name floor
+clump create centres [(-6, 0, 0) mm, (6, 0, 8) mm] radii [10 mm, 10 mm] position (0, 0, 30) mm material m name free
+clump create centres [(-6, 0, 0) mm, (6, 0, 8) mm] radii [10 mm, 10 mm] position (500, 0, 30) mm material m name held fix_spin
+gravity (0, 0, -9.81) m/s^2
+timestep fix 1e-5 s
+cycle 4000
+print "falling", z(body.vel("free")), z(body.vel("held"))
+cycle 6000
+print "landed", norm(body.spin("free")), norm(body.spin("held")), z(body.pos("held"))
+"#;
+    let out = run("fix-spin", &[("main.impact", script), ("floor.obj", FLOOR_OBJ)]).unwrap();
+    let falling = numbers(&out, "falling");
+    // 4000 steps of 1e-5 s: v = -g t = -0.3924 m/s (printed to four digits).
+    for v in &falling {
+        assert!((v + 9.81 * 0.04).abs() < 5e-5, "{out}");
+    }
+    let landed = numbers(&out, "landed");
+    assert!(landed[0] > 0.1, "the free clump turns on landing: {out}");
+    assert_eq!(landed[1], 0.0, "{out}");
+    // The floor stopped it: free fall would have taken its centroid to 30 - 49 = -19 mm; it
+    // stays above its lower sphere's resting height (14 mm, less the overlap).
+    assert!(landed[2] > 0.013, "{out}");
+}
+
 #[test]
 fn vertical_only_body_falls_straight() {
     let script = r#"

@@ -33,6 +33,10 @@ pub(super) fn register(r: &mut Registry<Session>) {
             ArgSpec::key("material", ArgKind::Name, "material name (density, contact law, local damping)").required(),
             ArgSpec::key("velocity", ArgKind::Vec3(Dim::VELOCITY), "initial velocity").default("(0 m/s, 0 m/s, 0 m/s)"),
             ArgSpec::key("name", ArgKind::Name, "name for `body velocity` and `body.pos`").optional(),
+            ArgSpec::flag(
+                "fix_spin",
+                "the clump translates but never turns (PFC's `clump fix spin`): a loading plate guided level",
+            ),
         ],
         run: clump_create,
     });
@@ -176,6 +180,11 @@ fn clump_create(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
     let w = &mut it.host.world;
     let id = w.add_clump(&template, v3(a.vec3("position")), rot, material).map_err(engine_error)?;
     w.set_body_velocity(id, v3(a.vec3("velocity"))).map_err(engine_error)?;
+    if a.flag("fix_spin")
+        && let Some(b) = w.rigid_body_mut(id)
+    {
+        b.dof.rotation = [false; 3];
+    }
     if let Some(n) = name {
         it.host.bodies.insert(n, id);
     }
