@@ -41,6 +41,8 @@ pub struct SphereSet {
     pub(crate) material: Vec<MaterialId>,
     /// Owning rigid body or `NO_BODY`. Members are not integrated individually.
     pub(crate) body: Vec<u32>,
+    /// Index of the sphere in its body's member list (`BodyLink::members`), or `NO_BODY`.
+    pub(crate) member: Vec<u32>,
     /// Position at the last neighbour-list rebuild [m].
     pub(crate) pos_at_rebuild: Vec<Vec3>,
 }
@@ -72,6 +74,7 @@ impl SphereSet {
         self.inv_inertia.push(1.0 / (0.4 * mass * radius * radius));
         self.material.push(material);
         self.body.push(NO_BODY);
+        self.member.push(NO_BODY);
         self.pos_at_rebuild.push(pos);
         self.pos.len() - 1
     }

@@ -101,6 +101,8 @@ pub struct World {
     pub(crate) mesh_walls: Vec<MeshWallState>,
     /// Bodies' energy terms of the current step.
     body_energy: BodyEnergy,
+    /// Per-body scratch of the parallel body stages.
+    body_scratch: crate::bodies::BodyScratch,
     pairs: PairStore,
     wall_contacts: WallContacts,
     grid: CellGrid,
@@ -329,8 +331,9 @@ impl World {
         }
         m.sort_unstable();
         m.dedup();
-        for &i in &m {
+        for (k, &i) in m.iter().enumerate() {
             self.spheres.body[i as usize] = id;
+            self.spheres.member[i as usize] = k as u32;
         }
         self.bodies.push(BodyLink { centre, members: m, force: Vec3::zeros(), torque: Vec3::zeros() });
         self.rigid.push(None);
@@ -690,20 +693,7 @@ impl World {
     }
 
     fn accumulate_body_loads(&mut self) {
-        let s = &self.spheres;
-        for (b, slot) in self.bodies.iter_mut().zip(&mut self.rigid) {
-            let (mut f, mut t) = (Vec3::zeros(), Vec3::zeros());
-            for &m in &b.members {
-                let m = m as usize;
-                f += s.force[m];
-                t += s.torque[m] + (s.pos[m] - b.centre).cross(&s.force[m]);
-            }
-            b.force = f;
-            b.torque = t;
-            if let Some(slot) = slot {
-                slot.set_loads(f, t, self.gravity, &self.walls);
-            }
-        }
+        crate::bodies::sum_loads(&mut self.bodies, &mut self.rigid, &self.spheres, &self.walls, self.gravity);
     }
 
     /// Sphere-mesh contacts, added after the plane/cylinder wall stage.
@@ -736,24 +726,14 @@ impl World {
 
     /// Places every rigid body's members and riding meshes at the body state.
     fn sync_bodies(&mut self) {
-        for (b, slot) in self.bodies.iter_mut().zip(&self.rigid) {
-            if let Some(slot) = slot {
-                b.centre = slot.body.position;
-                slot.sync(&b.members, &mut self.spheres, &mut self.walls);
-            }
-        }
+        let scratch = &mut self.body_scratch;
+        crate::bodies::place_members(&mut self.bodies, &self.rigid, &mut self.spheres, &mut self.walls, scratch);
     }
 
     /// Advances every rigid body by `dt` with the loads of the last force stage, then moves
     /// its members and meshes (before contact detection).
     fn advance_bodies(&mut self, dt: f64) {
-        let mut e = BodyEnergy::default();
-        for slot in self.rigid.iter_mut().flatten() {
-            let de = slot.advance(dt, self.gravity);
-            e.gravity_work += de.gravity_work;
-            e.damping += de.damping;
-        }
-        self.body_energy = e;
+        self.body_energy = crate::bodies::advance(&mut self.rigid, dt, self.gravity, &mut self.body_scratch);
         self.sync_bodies();
     }
 
