@@ -89,6 +89,7 @@ pub(super) fn register(r: &mut Registry<Session>) {
             ArgSpec::flag("calm", "kinetic damping (dynamic relaxation, PFC's `calm` at kinetic-energy peaks) in the rests: every grain is stopped each time the grains' kinetic energy passes a peak; a numerical device of the rest (the state at rest does not depend on it)"),
             ArgSpec::flag("trace", "print each stage's end and every 20,000 steps of a rest (ratio, void ratio, energies) to standard error"),
             ArgSpec::key("safety", ArgKind::Number(Dim::NONE), "time step of the private world, fraction of critical").default("0.3"),
+            ArgSpec::key("rest_safety", ArgKind::Number(Dim::NONE), "time step, fraction of critical, from the stiffness ramp on (the rest at the true stiffness, most of the steps); default `safety`").optional(),
             ArgSpec::key("max_steps", ArgKind::Integer, "step budget of the whole compaction").default("3000000"),
             ArgSpec::key("shake_cycles", ArgKind::Integer, "cycles of vertical shaking of the mould after the last rest at the scaled stiffness (small grains wedged by the soft overlaps fall through while the steps are long); 0 = none").default("0"),
             ArgSpec::key("shake_amplitude", ArgKind::Number(Dim::NONE), "peak acceleration of the shaking, a fraction of gravity").default("1"),
@@ -281,6 +282,7 @@ fn spec(it: &Interp, a: &Args, material: impact_dem::MaterialId) -> Result<Sampl
     spec.calm = a.flag("calm");
     spec.trace = a.flag("trace");
     spec.safety = a.f64("safety");
+    spec.rest_safety = a.opt_f64("rest_safety");
     spec.max_steps = u64::try_from(a.int("max_steps")).unwrap_or(0);
     spec.ramp_steps = u64::try_from(a.int("ramp_steps")).unwrap_or(0);
     spec.shake_cycles = u64::try_from(a.int("shake_cycles")).map_err(|_| {

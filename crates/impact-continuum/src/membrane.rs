@@ -11,6 +11,9 @@ use crate::stepping;
 use nalgebra::{Matrix2, Matrix3, Matrix3x2, Vector2};
 use rayon::prelude::*;
 
+/// Fewest triangles per parallel task of the stable-step scan.
+const TRIANGLE_TASK: usize = 1024;
+
 /// Membrane material (the paper's Table 3: 7 mm, 34.65 MPa, 0.42, 1060 kg/m^3).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MembraneMaterial {
@@ -281,14 +284,20 @@ impl Membrane {
     /// Stable step [s]: safety x min over triangles of (smallest altitude / wave speed).
     pub fn stable_time_step(&self) -> f64 {
         let c = self.material.wave_speed();
-        let mut dt = f64::INFINITY;
-        for tri in &self.triangles {
-            let x = tri.map(|n| self.grid.position[n as usize]);
-            let a2 = (x[1] - x[0]).cross(&(x[2] - x[0])).norm();
-            let emax =
-                [(x[1] - x[0]).norm(), (x[2] - x[1]).norm(), (x[0] - x[2]).norm()].into_iter().fold(0.0, f64::max);
-            dt = dt.min(a2 / emax / c);
-        }
+        // Recomputed every step (the membrane deforms); a minimum is the same in any order,
+        // so the triangles are taken in parallel.
+        let dt = self
+            .triangles
+            .par_iter()
+            .with_min_len(TRIANGLE_TASK)
+            .map(|tri| {
+                let x = tri.map(|n| self.grid.position[n as usize]);
+                let a2 = (x[1] - x[0]).cross(&(x[2] - x[0])).norm();
+                let emax =
+                    [(x[1] - x[0]).norm(), (x[2] - x[1]).norm(), (x[0] - x[2]).norm()].into_iter().fold(0.0, f64::max);
+                a2 / emax / c
+            })
+            .reduce(|| f64::INFINITY, f64::min);
         // Local damping: see ContinuumModel::stable_time_step.
         dt * self.settings.safety / (1.0 + self.settings.local_damping).sqrt()
     }

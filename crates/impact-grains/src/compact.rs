@@ -100,6 +100,12 @@ pub struct SampleSpec {
     pub candidates: usize,
     /// Time step as a fraction of the critical step [-].
     pub safety: f64,
+    /// Time step as a fraction of the critical step from the stiffness ramp on (stages 5-6)
+    /// [-]; `None` = `safety`. The rest at the paper's stiffness takes most of the steps and
+    /// its length is set in model time (grains creeping under gravity), so its step count
+    /// falls as the step grows; the soft stages are kept at `safety`, where a longer step
+    /// changed how the pack springs back after each lift (docs/grains.md).
+    pub rest_safety: Option<f64>,
     /// Contact dashpot while pressing and resting, fraction of critical damping [-] (linear:
     /// normal and shear ratios `beta_n`, `beta_s`; Hertz: the damping of that ratio): local
     /// damping alone lets stiff clump packs creep-tip for millions of steps
@@ -162,6 +168,7 @@ impl SampleSpec {
             shake_frequency: 25.0,
             candidates: 16,
             safety: 0.3,
+            rest_safety: None,
             rest_damping: 0.5,
             keep_rest_damping: false,
             density_scale: 10.0,
@@ -228,6 +235,14 @@ impl SampleSpec {
             return Err(GrainError::Invalid {
                 what: "stage damping",
                 message: format!("must be a local damping coefficient in [0, 1), got {d}"),
+            });
+        }
+        if let Some(s) = self.rest_safety
+            && !(s > 0.0 && s <= 1.0)
+        {
+            return Err(GrainError::Invalid {
+                what: "rest time step safety",
+                message: format!("must be in (0, 1], got {s}"),
             });
         }
         if !(self.safety > 0.0 && self.safety <= 1.0) {
@@ -440,6 +455,8 @@ struct Compaction<'a> {
     /// Mean sieve size, the length scale of the platen's approach [m].
     mean_size: f64,
     steps: StageSteps,
+    /// The stiffness ramp has begun: the step is `rest_safety` of the critical one.
+    stiffening: bool,
     used: u64,
     /// Lowest friction the pressing needed [-].
     lowest_friction: f64,
@@ -518,6 +535,7 @@ impl<'a> Compaction<'a> {
             aim: solid_volume * (1.0 + spec.void_ratio) / area,
             mean_size,
             steps: StageSteps::default(),
+            stiffening: false,
             used: 0,
             lowest_friction: spec.material.friction,
             columns: Vec::new(),
@@ -667,8 +685,13 @@ impl<'a> Compaction<'a> {
         };
         let law = if damped { with_rest_damping(law, self.spec.rest_damping) } else { law };
         self.world.set_pair_law(self.material, self.material, law)?;
-        self.world.set_auto_timestep(self.spec.safety)?;
+        self.world.set_auto_timestep(self.safety())?;
         Ok(())
+    }
+
+    /// Fraction of the critical step the current stage runs at [-].
+    fn safety(&self) -> f64 {
+        if self.stiffening { self.spec.rest_safety.unwrap_or(self.spec.safety) } else { self.spec.safety }
     }
 
     fn platen_height(&self) -> f64 {
@@ -824,6 +847,7 @@ impl<'a> Compaction<'a> {
     /// dashpot carries no force at rest, so this takes a few checks).
     fn stiffen(&mut self) -> Result<(), GrainError> {
         let before = self.used;
+        self.stiffening = true;
         let mut scale = self.spec.stiffness_scale;
         let factor = 2f64.powf(1.0 / RAMP_PIECES as f64);
         let piece = self.spec.ramp_steps / RAMP_PIECES;
@@ -850,7 +874,7 @@ impl<'a> Compaction<'a> {
             self.set_compaction_law(self.law.friction(), 1.0, true)?;
         } else {
             self.world.set_pair_law(self.material, self.material, self.law)?;
-            self.world.set_auto_timestep(self.spec.safety)?;
+            self.world.set_auto_timestep(self.safety())?;
         }
         self.steps.check = self.solve(self.spec.ratio, self.spec.stage_steps, true, "final rest check")?;
         Ok(())

@@ -149,6 +149,32 @@ fn a_sample_shaken_before_the_stiffness_is_restored_meets_the_targets() {
     assert!(generate_sample(&templates, &env.mid_curve(0.019), &bad).is_err());
 }
 
+/// A longer step from the stiffness ramp on (`rest_safety`, twice `safety` here): the soft
+/// stages are the same steps, the step of the rest at the true stiffness is about twice as
+/// long (it is re-estimated from the contacts, which differ a little), and the sample still
+/// meets the targets (e 0.74 +- 0.02, ratio below 1e-5, inside AS 2758.7).
+#[test]
+fn a_sample_rested_at_a_longer_step_meets_the_targets() {
+    let templates = templates(8);
+    let env = Envelope::as2758_7();
+    let spec = SampleSpec { stiffness_scale: 0.1, ..SampleSpec::new(0.075, 0.1, 0.74, ballast(), 7) };
+    let base = generate_sample(&templates, &env.mid_curve(0.019), &spec).unwrap();
+    let long_spec = SampleSpec { rest_safety: Some(2.0 * spec.safety), ..spec };
+    let long = generate_sample(&templates, &env.mid_curve(0.019), &long_spec).unwrap();
+    print(&base);
+    print(&long);
+    assert_eq!(
+        (long.steps.press, long.steps.hold, long.steps.release),
+        (base.steps.press, base.steps.hold, base.steps.release)
+    );
+    let ratio = long.dt / base.dt;
+    assert!((ratio - 2.0).abs() < 0.5, "final step {} s against {} s", long.dt, base.dt);
+    assert!((long.void_ratio - 0.74).abs() < 0.02 && long.ratio < 1e-5, "e {}, ratio {}", long.void_ratio, long.ratio);
+    assert!(env.check(&long.passing).inside());
+    let bad = SampleSpec { rest_safety: Some(1.5), ..spec };
+    assert!(generate_sample(&templates, &env.mid_curve(0.019), &bad).is_err());
+}
+
 /// Same seed, same sample, bit for bit, with 1 and 2 threads (a looser run: final ratio
 /// 3e-2); another seed gives another sample.
 #[test]
