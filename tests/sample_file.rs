@@ -71,6 +71,16 @@ fn a_loaded_sample_runs_bit_for_bit_like_the_generated_one() {
     assert_eq!(made, loaded, "the loaded run differs from the generating run");
 }
 
+/// A step fraction outside (0, 1] is refused at its key, before any grain is placed.
+#[test]
+fn a_rest_safety_above_one_is_refused_at_its_key() {
+    let dir = scratch("rest-safety");
+    let generate = "sample generate cylinder radius 50 mm height 60 mm void_ratio 0.9 gradation \"small\" meshes meshes spheres 4 material ballast rest_safety 1.5\n";
+    let err = run(&dir, "bad.impact", &format!("{HEAD}{}{generate}", meshes())).unwrap_err();
+    assert!(err.contains("impact::arg::range") && err.contains("rest_safety 1.5"), "{err}");
+    assert!(err.contains("(0, 1]") && err.contains("0.75"), "{err}");
+}
+
 #[test]
 fn a_missing_sample_file_is_named() {
     let dir = scratch("missing");

@@ -283,6 +283,15 @@ fn spec(it: &Interp, a: &Args, material: impact_dem::MaterialId) -> Result<Sampl
     spec.trace = a.flag("trace");
     spec.safety = a.f64("safety");
     spec.rest_safety = a.opt_f64("rest_safety");
+    for (key, value) in [("safety", Some(spec.safety)), ("rest_safety", spec.rest_safety)] {
+        if let Some(s) = value
+            && !(s > 0.0 && s <= 1.0)
+        {
+            return Err(RuntimeError::new("impact::arg::range", format!("{key} {s}: a fraction of the critical step is in (0, 1]"))
+                .at(a.span(key))
+                .with_help("make_sample.impact runs the soft stages at 0.5 and the rest at the true stiffness at 0.75 (docs/grains.md)"));
+        }
+    }
     spec.max_steps = u64::try_from(a.int("max_steps")).unwrap_or(0);
     spec.ramp_steps = u64::try_from(a.int("ramp_steps")).unwrap_or(0);
     spec.shake_cycles = u64::try_from(a.int("shake_cycles")).map_err(|_| {
