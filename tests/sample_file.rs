@@ -81,6 +81,17 @@ fn a_rest_safety_above_one_is_refused_at_its_key() {
     assert!(err.contains("(0, 1]") && err.contains("0.75"), "{err}");
 }
 
+/// A target looser than the grains settle to under gravity cannot be reached (the platen
+/// only presses): the run ends with the sample it has and a warning naming the cause.
+#[test]
+fn a_sample_denser_than_its_target_is_reported() {
+    let dir = scratch("band");
+    let generate = "sample generate cylinder radius 50 mm height 60 mm void_ratio 3 gradation \"small\" meshes meshes spheres 4 material ballast ratio 1e-3\n";
+    let (_, text) = run(&dir, "dense.impact", &format!("{HEAD}{}{generate}", meshes())).unwrap();
+    assert!(text.contains("warning: void ratio") && text.contains("outside the target's band 3 +- 0.02"), "{text}");
+    assert!(text.contains("denser than the target") && text.contains("rolling_friction"), "{text}");
+}
+
 #[test]
 fn a_missing_sample_file_is_named() {
     let dir = scratch("missing");

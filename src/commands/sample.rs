@@ -503,8 +503,25 @@ fn place_cluster(
     Ok(())
 }
 
+/// A warning when the sample ended outside the target's band (`VOID_RATIO_TOLERANCE`), with
+/// the likely cause: a deposit denser than the target cannot be loosened by the platen.
+fn band_warning(s: &Sample, spec: &SampleSpec) -> Option<String> {
+    let tol = impact_grains::compact::VOID_RATIO_TOLERANCE;
+    let e = s.void_ratio;
+    let why = if e < spec.void_ratio - tol {
+        "the grains settled denser than the target, which the platen cannot undo (it only presses): \
+         give them more rolling resistance (10-sphere clumps of the shipped meshes rest near e 0.74 at \
+         rolling_friction 0.6) or draw another seed (docs/grains.md)"
+    } else if e > spec.void_ratio + tol {
+        "the press rounds did not bring it down: raise max_stress or lower compaction_friction (docs/grains.md)"
+    } else {
+        return None;
+    };
+    Some(format!("sample: warning: void ratio {e:.4} is outside the target's band {} +- {tol}: {why}", spec.void_ratio))
+}
+
 fn report(it: &mut Interp, s: &Sample, spec: &SampleSpec) -> Result<(), RuntimeError> {
-    let steps = s.steps.press + s.steps.hold + s.steps.release + s.steps.rest + s.steps.check;
+    let steps = s.steps.total();
     it.print_line(&format!(
         "sample: {} grains ({} spheres), void ratio {:.4} (target {}; {:.4} over the spheres' volume, {:.4} under the mean surface), loose {:.3}, ratio {:.2e} after {steps} steps",
         s.grains.len(),
@@ -516,6 +533,9 @@ fn report(it: &mut Interp, s: &Sample, spec: &SampleSpec) -> Result<(), RuntimeE
         s.loose_void_ratio,
         s.ratio,
     ))?;
+    if let Some(warning) = band_warning(s, spec) {
+        it.print_line(&warning)?;
+    }
     let rows: Vec<String> = s
         .passing
         .sizes()

@@ -278,6 +278,13 @@ pub struct StageSteps {
     pub check: u64,
 }
 
+impl StageSteps {
+    /// Steps of all stages [-].
+    pub fn total(&self) -> u64 {
+        self.press + self.hold + self.release + self.shake + self.rest + self.check
+    }
+}
+
 /// A generated sample at rest.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sample {
