@@ -1,6 +1,7 @@
 //! Golden tests: every script under examples/ runs, and what it printed plus the digest of its
 //! HDF5 results is compared with the stored snapshot in tests/snapshots/. A script opts out
 //! with a line starting `; golden: skip`, a reason may follow (long runs, e.g. the full paper cases).
+//! Hidden files (a name starting with `.`) are scratch copies and are left out.
 
 use impact::app::{self, Capture, RunOptions, Sink};
 use std::path::{Path, PathBuf};
@@ -11,7 +12,11 @@ fn scripts(dir: &Path, out: &mut Vec<PathBuf>) {
     for p in entries {
         if p.is_dir() {
             scripts(&p, out);
-        } else if p.extension().is_some_and(|e| e == "impact") {
+        } else if p.extension().is_some_and(|e| e == "impact")
+            // Hidden files are the scripts' scratch copies (scripts/bench-sample.sh,
+            // scripts/scatter-drop.sh), not examples.
+            && !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with('.'))
+        {
             out.push(p);
         }
     }
