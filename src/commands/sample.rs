@@ -508,12 +508,20 @@ fn place_cluster(
 fn band_warning(s: &Sample, spec: &SampleSpec) -> Option<String> {
     let tol = impact_grains::compact::VOID_RATIO_TOLERANCE;
     let e = s.void_ratio;
-    let why = if e < spec.void_ratio - tol {
+    let why = if e < spec.void_ratio - tol && s.soft_void_ratio >= spec.void_ratio - tol {
+        format!(
+            "the pack crept into a denser packing in the rest at the true stiffness (from {:.4} at the end of \
+             the soft stages): draw another seed, or give the grains more rolling resistance (docs/grains.md)",
+            s.soft_void_ratio
+        )
+    } else if e < spec.void_ratio - tol {
         "the grains settled denser than the target, which the platen cannot undo (it only presses): \
          give them more rolling resistance (10-sphere clumps of the shipped meshes rest near e 0.74 at \
          rolling_friction 0.6) or draw another seed (docs/grains.md)"
+            .to_string()
     } else if e > spec.void_ratio + tol {
         "the press rounds did not bring it down: raise max_stress or lower compaction_friction (docs/grains.md)"
+            .to_string()
     } else {
         return None;
     };
@@ -544,4 +552,48 @@ fn report(it: &mut Interp, s: &Sample, spec: &SampleSpec) -> Result<(), RuntimeE
         .map(|(d, p)| format!("{:.1} mm {:.1} %", d * 1e3, p))
         .collect();
     it.print_line(&format!("sample passing: {}", rows.join(", ")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::band_warning;
+    use impact_dem::Material;
+    use impact_grains::SieveTable;
+    use impact_grains::compact::{Sample, SampleSpec, StageSteps};
+
+    /// A sample that ended at `e` after the soft stages left it at `soft` (the rest unused).
+    fn sample(e: f64, soft: f64) -> Sample {
+        Sample {
+            grains: Vec::new(),
+            solid_volume: 1.0,
+            sphere_volume: 1.0,
+            bed_height: 1.0,
+            surface_void_ratio: e,
+            void_ratio: e,
+            sphere_void_ratio: e,
+            loose_void_ratio: 1.4,
+            pressed_void_ratio: soft,
+            soft_void_ratio: soft,
+            pressing_friction: 0.85,
+            passing: SieveTable::new(&[0.01, 0.02], &[0.0, 100.0]).unwrap(),
+            ratio: 1e-6,
+            steps: StageSteps::default(),
+            dt: 1e-5,
+            spheres: 0,
+            column: 0.04,
+        }
+    }
+
+    /// Each way out of the band names its own cause; inside it there is no warning.
+    #[test]
+    fn the_band_warning_names_the_cause() {
+        let spec = SampleSpec::new(0.147, 0.4, 0.74, Material::default(), 1);
+        assert_eq!(band_warning(&sample(0.745, 0.741), &spec), None);
+        let crept = band_warning(&sample(0.7085, 0.7405), &spec).unwrap();
+        assert!(crept.contains("0.7085") && crept.contains("crept") && crept.contains("from 0.7405"), "{crept}");
+        let settled = band_warning(&sample(0.675, 0.680), &spec).unwrap();
+        assert!(settled.contains("settled denser") && !settled.contains("crept"), "{settled}");
+        let loose = band_warning(&sample(0.80, 0.80), &spec).unwrap();
+        assert!(loose.contains("max_stress"), "{loose}");
+    }
 }

@@ -306,6 +306,9 @@ pub struct Sample {
     pub loose_void_ratio: f64,
     /// Void ratio when the platen reached the target height [-].
     pub pressed_void_ratio: f64,
+    /// Void ratio when the stiffness ramp began, the end of the soft stages [-]: the rest at
+    /// the true stiffness can compact a pack further (grains creeping into a denser packing).
+    pub soft_void_ratio: f64,
     /// Lowest friction coefficient the pressing needed [-].
     pub pressing_friction: f64,
     /// Achieved percent passing by mass at the curve's sieves [%].
@@ -464,6 +467,8 @@ struct Compaction<'a> {
     steps: StageSteps,
     /// The stiffness ramp has begun: the step is `rest_safety` of the critical one.
     stiffening: bool,
+    /// Void ratio when the stiffness ramp began [-].
+    soft_void_ratio: f64,
     used: u64,
     /// Lowest friction the pressing needed [-].
     lowest_friction: f64,
@@ -543,6 +548,7 @@ impl<'a> Compaction<'a> {
             mean_size,
             steps: StageSteps::default(),
             stiffening: false,
+            soft_void_ratio: f64::NAN,
             used: 0,
             lowest_friction: spec.material.friction,
             columns: Vec::new(),
@@ -855,6 +861,7 @@ impl<'a> Compaction<'a> {
     fn stiffen(&mut self) -> Result<(), GrainError> {
         let before = self.used;
         self.stiffening = true;
+        self.soft_void_ratio = self.void_ratio();
         let mut scale = self.spec.stiffness_scale;
         let factor = 2f64.powf(1.0 / RAMP_PIECES as f64);
         let piece = self.spec.ramp_steps / RAMP_PIECES;
@@ -932,6 +939,7 @@ impl<'a> Compaction<'a> {
             surface_void_ratio: void_ratio(self.spec.radius, surface, self.solid_volume),
             loose_void_ratio,
             pressed_void_ratio,
+            soft_void_ratio: self.soft_void_ratio,
             pressing_friction: self.lowest_friction,
             passing,
             ratio,
