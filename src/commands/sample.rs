@@ -504,17 +504,18 @@ fn place_cluster(
 }
 
 /// A warning when the sample ended outside the target's band (`VOID_RATIO_TOLERANCE`), with
-/// the likely cause: a deposit denser than the target cannot be loosened by the platen.
+/// the likely cause: denser after the soft stages (a deposit the platen cannot loosen), denser
+/// only after the rest at the true stiffness (creep), or looser (the press fell short).
 fn band_warning(s: &Sample, spec: &SampleSpec) -> Option<String> {
     let tol = impact_grains::compact::VOID_RATIO_TOLERANCE;
-    let e = s.void_ratio;
-    let why = if e < spec.void_ratio - tol && s.soft_void_ratio >= spec.void_ratio - tol {
+    let (e, low) = (s.void_ratio, spec.void_ratio - tol);
+    let why = if e < low && s.soft_void_ratio >= low {
         format!(
             "the pack crept into a denser packing in the rest at the true stiffness (from {:.4} at the end of \
              the soft stages): draw another seed, or give the grains more rolling resistance (docs/grains.md)",
             s.soft_void_ratio
         )
-    } else if e < spec.void_ratio - tol {
+    } else if e < low {
         "the grains settled denser than the target, which the platen cannot undo (it only presses): \
          give them more rolling resistance (10-sphere clumps of the shipped meshes rest near e 0.74 at \
          rolling_friction 0.6) or draw another seed (docs/grains.md)"

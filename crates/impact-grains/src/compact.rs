@@ -237,19 +237,12 @@ impl SampleSpec {
                 message: format!("must be a local damping coefficient in [0, 1), got {d}"),
             });
         }
-        if let Some(s) = self.rest_safety
-            && !(s > 0.0 && s <= 1.0)
-        {
-            return Err(GrainError::Invalid {
-                what: "rest time step safety",
-                message: format!("must be in (0, 1], got {s}"),
-            });
-        }
-        if !(self.safety > 0.0 && self.safety <= 1.0) {
-            return Err(GrainError::Invalid {
-                what: "time step safety",
-                message: format!("must be in (0, 1], got {}", self.safety),
-            });
+        for (what, value) in [("time step safety", Some(self.safety)), ("rest time step safety", self.rest_safety)] {
+            if let Some(s) = value
+                && !(s > 0.0 && s <= 1.0)
+            {
+                return Err(GrainError::Invalid { what, message: format!("must be in (0, 1], got {s}") });
+            }
         }
         if self.candidates == 0 || self.max_steps == 0 {
             return Err(GrainError::Invalid {
