@@ -112,6 +112,40 @@ fn peak_force_of_hammer_on_linear_contact() {
     assert!(time.len() > 100, "{} samples", time.len());
 }
 
+/// The shape of the same pulse: the hammer of mass m on the linear contact k is a mass on a
+/// spring under gravity, x(t) = x0 + A sin(w t - p) with w = sqrt(k / m), x0 = m g / k,
+/// A = sqrt(x0^2 + (v / w)^2) and sin p = x0 / A, in contact while x > 0. So the force
+/// k x stays at or above half its peak k (x0 + A) for (pi - 2 asin((A - x0) / 2A)) / w, and
+/// leaves at the speed it came in (no damping): its impulse over the contact is 2 m v plus the
+/// weight m g over the contact time (pi + 2 p) / w. Within 1% (sampled every step).
+#[test]
+fn pulse_width_and_impulse_of_hammer_on_linear_contact() {
+    let _s = serial();
+    let (m, g, h) = (1.0f64, 9.81f64, 0.05f64);
+    let (k1, k2) = (2e4, 1e9);
+    let main = scene(1e9, 1000.0, m, k1, 0.0)
+        + "drop hammer hammer plate plate height 50 mm time 30 ms rate 1e6 Hz\n\
+           print \"width\", drop.pulse_width, \"impulse\", drop.impulse\n";
+    let (out, path) = run("pulse", &main);
+    let k = 2.0 * k1 * k2 / (k1 + k2);
+    let (v, w) = ((2.0 * g * h).sqrt(), (k / m).sqrt());
+    let x0 = m * g / k;
+    let a = (x0 * x0 + (v / w).powi(2)).sqrt();
+    let width = (std::f64::consts::PI - 2.0 * ((a - x0) / (2.0 * a)).asin()) / w;
+    let contact = (std::f64::consts::PI + 2.0 * (x0 / a).asin()) / w;
+    let impulse = 2.0 * m * v + m * g * contact;
+    let printed = numbers(&out, "width");
+    let (got_width, got_impulse) = (printed[0], printed[1]);
+    eprintln!("width {got_width} s (analytic {width}), impulse {got_impulse} N s (analytic {impulse})");
+    assert!((got_width - width).abs() < 0.01 * width, "width {got_width} s, analytic {width} s");
+    assert!((got_impulse - impulse).abs() < 0.01 * impulse, "impulse {got_impulse} N s, analytic {impulse} N s");
+    // The datasets hold what the functions gave (printed to 6 digits).
+    let (stored, units) = read(&path, "drops/pulse_width");
+    assert!((stored[0] - got_width).abs() < 1e-5 * got_width && units == "s", "{stored:?} {units}");
+    let (stored, units) = read(&path, "drops/impulse");
+    assert!((stored[0] - got_impulse).abs() < 1e-5 * got_impulse && units == "kg m/s", "{stored:?} {units}");
+}
+
 /// Settlement of the plate under the resting hammer after the drop settles: the floor spring
 /// (mix of 1e9 and 1e6 N/m, k = 2e15/(1e9 + 1e6)) carries the hammer's weight more, so the plate
 /// sinks by m g / k (statics; both contacts are linear). Within 1%.
@@ -151,6 +185,8 @@ fn drops_datasets_have_units_and_one_value_per_drop() {
         ("drops/lateral/top", "m"),
         ("drops/peak_impact_force", "N"),
         ("drops/peak_impact_force_raw", "N"),
+        ("drops/pulse_width", "s"),
+        ("drops/impulse", "kg m/s"),
         ("drops/n_contacts", "1"),
         ("drops/max_contact_force", "N"),
         ("drops/coordination_number", "1"),

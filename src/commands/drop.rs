@@ -27,7 +27,7 @@
 use super::model::{flush, run_steps};
 use crate::probes::drops::{DropEnergy, DropProbe, DropRecord, DropReference, EnergyState};
 use crate::probes::lateral::{Outline, displacements};
-use crate::probes::{Butterworth, DropProgress};
+use crate::probes::{Butterworth, DropProgress, pulse};
 use crate::session::Session;
 use impact_dem::BodyId;
 use impact_lang::{ArgKind, ArgSpec, Args, CommandSpec, Dim, FunctionSpec, Interpreter, Registry, RuntimeError, Value};
@@ -45,6 +45,8 @@ const RESERVED: &[&str] = &[
     "lateral",
     "peak_impact_force",
     "peak_impact_force_raw",
+    "pulse_width",
+    "impulse",
     "n_contacts",
     "max_contact_force",
     "coordination_number",
@@ -109,6 +111,18 @@ pub(super) fn register(r: &mut Registry<Session>) {
         "peak impact force of the last drop [N]",
         ArgKind::Number(Dim::FORCE),
         |s, _, _| Ok(Value::num(last_record(s).peak_impact_force, Dim::FORCE)),
+    ));
+    r.add_function(last(
+        "drop.pulse_width",
+        "width of the last drop's force peak at half its height [s]",
+        ArgKind::Number(Dim::TIME),
+        |s, _, _| Ok(Value::num(last_record(s).pulse_width, Dim::TIME)),
+    ));
+    r.add_function(last(
+        "drop.impulse",
+        "time integral of the last drop's hammer-plate force [N s]",
+        ArgKind::Number(Dim::MOMENTUM),
+        |s, _, _| Ok(Value::num(last_record(s).impulse, Dim::MOMENTUM)),
     ));
     r.add_function(last(
         "drop.max_contact_force",
@@ -376,6 +390,8 @@ fn drop(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
         lateral_displacement: mean,
         peak_impact_force: peaks.force,
         peak_impact_force_raw: peaks.force_raw,
+        pulse_width: peaks.width,
+        impulse: peaks.impulse,
         broken_bonds: s.world.broken_bond_count() as f64,
         energy: DropEnergy::between(&start_energy, &end_energy, peaks.kinetic, peaks.strain),
         ..Default::default()
@@ -399,6 +415,10 @@ struct DropPeaks {
     force: f64,
     /// Peak impact force of the raw samples [N].
     force_raw: f64,
+    /// Width of the force's peak at half its height, of the signal `force` is taken from [s].
+    width: f64,
+    /// Time integral of the raw force over the drop [N s].
+    impulse: f64,
     /// Largest kinetic energy [J].
     kinetic: f64,
     /// Largest contact strain energy [J].
@@ -417,6 +437,8 @@ fn run_drop(it: &mut Interp, spec: &DropSpec, impact_energy: f64, t0: f64) -> Re
             None => None,
         };
     it.host.drops.samples.clear();
+    // The force at release (the hammer may rest on the plate), where the impulse starts.
+    let force_at_release = impact_force(&it.host, spec.hammer);
     let (mut peak_raw, mut max_ke, mut max_strain) = (0.0f64, 0.0f64, 0.0f64);
     let hammer_weight =
         it.host.world.rigid_body(spec.hammer).map(|b| b.mass()).unwrap_or(0.0) * it.host.world.gravity().norm();
@@ -468,14 +490,16 @@ fn run_drop(it: &mut Interp, spec: &DropSpec, impact_energy: f64, t0: f64) -> Re
     // NOTE: filtered after the drop, causally from rest (the 4th-order response itself; a
     // forward-backward pass would square it); the peak is that of the filtered signal.
     let smp = &mut it.host.drops.samples;
-    let peak = match &filter {
+    let (peak, width) = match &filter {
         Some(bw) => {
             smp.impact_force_filtered = bw.filter(&smp.impact_force);
-            smp.impact_force_filtered.iter().copied().fold(0.0, f64::max)
+            let peak = smp.impact_force_filtered.iter().copied().fold(0.0, f64::max);
+            (peak, pulse::half_peak_width(&smp.time, &smp.impact_force_filtered))
         }
-        None => peak_raw,
+        None => (peak_raw, pulse::half_peak_width(&smp.time, &smp.impact_force)),
     };
-    Ok(DropPeaks { force: peak, force_raw: peak_raw, kinetic: max_ke, strain: max_strain })
+    let impulse = pulse::impulse(t0, force_at_release, &smp.time, &smp.impact_force);
+    Ok(DropPeaks { force: peak, force_raw: peak_raw, width, impulse, kinetic: max_ke, strain: max_strain })
 }
 
 /// Raises a hammer put back at `plate + offset` until its face just clears the plate (within

@@ -76,6 +76,10 @@ pub mod drops {
     pub const PEAK_IMPACT_FORCE: &str = "drops/peak_impact_force";
     /// Peak of the raw samples [N].
     pub const PEAK_IMPACT_FORCE_RAW: &str = "drops/peak_impact_force_raw";
+    /// Width of the force's peak at half its height (the paper's P1 length, Fig. 11) [s].
+    pub const PULSE_WIDTH: &str = "drops/pulse_width";
+    /// Time integral of the hammer-plate force over the drop [N s].
+    pub const IMPULSE: &str = "drops/impulse";
     /// Touching pairs between sample particles [-].
     pub const N_CONTACTS: &str = "drops/n_contacts";
     /// Largest contact force in the sample, F_max [N].

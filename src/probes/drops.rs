@@ -95,6 +95,10 @@ pub struct DropRecord {
     pub peak_impact_force: f64,
     /// Peak hammer-plate contact force of the raw samples [N].
     pub peak_impact_force_raw: f64,
+    /// Width of the force's peak at half its height (filtered if a filter is set) [s].
+    pub pulse_width: f64,
+    /// Time integral of the raw hammer-plate force over the drop [N s].
+    pub impulse: f64,
     /// Touching sphere pairs between sample particles at the end of the drop [-].
     pub n_contacts: f64,
     /// Largest elastic normal contact force in the sample at the end of the drop [N].
@@ -127,6 +131,8 @@ impl DropRecord {
             (d::CIRCUMFERENCE_CHANGE.into(), std::f64::consts::TAU * self.lateral_displacement, "m"),
             (d::PEAK_IMPACT_FORCE.into(), self.peak_impact_force, "N"),
             (d::PEAK_IMPACT_FORCE_RAW.into(), self.peak_impact_force_raw, "N"),
+            (d::PULSE_WIDTH.into(), self.pulse_width, "s"),
+            (d::IMPULSE.into(), self.impulse, "kg m/s"),
             (d::N_CONTACTS.into(), self.n_contacts, "1"),
             (d::MAX_CONTACT_FORCE.into(), self.max_contact_force, "N"),
             (d::COORDINATION_NUMBER.into(), self.coordination_number, "1"),

@@ -6,6 +6,7 @@ pub mod drops;
 pub mod filter;
 pub mod lateral;
 pub mod progress;
+pub mod pulse;
 
 pub use filter::{Butterworth, ButterworthStream, FilterError};
 pub use progress::{DropProgress, ProgressTarget};
