@@ -86,6 +86,7 @@ pub(super) fn register(r: &mut Registry<Session>) {
             ArgSpec::flag("keep_rest_damping", "keep the rest dashpot: in the final rest check, and on the grain material's contacts of the session's world afterwards (else both use the material's own law)"),
             ArgSpec::key("density_scale", ArgKind::Number(Dim::NONE), "largest factor on a grain's inertia while pressing and resting (small grains made heavier so they do not set the step; gravity stays on the true mass); 1 = true inertia").default("10"),
             ArgSpec::key("stage_damping", ArgKind::Number(Dim::NONE), "local damping of the grains while pressing and resting (the material's is restored for the final check); default the material's").optional(),
+            ArgSpec::key("deposit_damping", ArgKind::Number(Dim::NONE), "local damping of the grains while they fall from the loose placement and the platen first presses them (higher: a gentler, looser deposit); default `stage_damping`").optional(),
             ArgSpec::flag("calm", "kinetic damping (dynamic relaxation, PFC's `calm` at kinetic-energy peaks) in the rests: every grain is stopped each time the grains' kinetic energy passes a peak; a numerical device of the rest (the state at rest does not depend on it)"),
             ArgSpec::flag("trace", "print each stage's end and every 20,000 steps of a rest (ratio, void ratio, energies) to standard error"),
             ArgSpec::key("safety", ArgKind::Number(Dim::NONE), "time step of the private world, fraction of critical").default("0.3"),
@@ -269,15 +270,21 @@ fn spec(it: &Interp, a: &Args, material: impact_dem::MaterialId) -> Result<Sampl
     spec.keep_rest_damping = a.flag("keep_rest_damping");
     spec.density_scale = a.f64("density_scale");
     spec.stage_damping = a.opt_f64("stage_damping");
-    if let Some(d) = spec.stage_damping
-        && !(0.0..1.0).contains(&d)
-    {
-        return Err(RuntimeError::new(
-            "impact::arg::range",
-            format!("stage damping {d}: a local damping coefficient is in [0, 1)"),
-        )
-        .at(a.span("stage_damping"))
-        .with_help("the paper's local damping is 0.7; 0.3 rests the soft stages faster (docs/grains.md)"));
+    spec.deposit_damping = a.opt_f64("deposit_damping");
+    for (key, what, value) in [
+        ("stage_damping", "stage damping", spec.stage_damping),
+        ("deposit_damping", "deposit damping", spec.deposit_damping),
+    ] {
+        if let Some(d) = value
+            && !(0.0..1.0).contains(&d)
+        {
+            return Err(RuntimeError::new(
+                "impact::arg::range",
+                format!("{what} {d}: a local damping coefficient is in [0, 1)"),
+            )
+            .at(a.span(key))
+            .with_help("the paper's local damping is 0.7; 0.3 rests the soft stages faster (docs/grains.md)"));
+        }
     }
     spec.calm = a.flag("calm");
     spec.trace = a.flag("trace");

@@ -126,6 +126,13 @@ pub struct SampleSpec {
     /// ended in 33,650 steps at 0.3 and was still at ratio 3e-2 after 100,000 at 0.7
     /// (docs/grains.md).
     pub stage_damping: Option<f64>,
+    /// Local damping coefficient of the grains while they fall from the loose placement and
+    /// the platen first presses them (the first press round) [-], `None` = `stage_damping`.
+    /// A grain falling freely under local damping alpha accelerates at (1 - alpha) g, so a
+    /// higher value lands the grains more gently and the deposit looser: for seeds whose
+    /// deposit settles under gravity alone denser than the target, which the platen cannot
+    /// loosen (docs/grains.md, Session 10).
+    pub deposit_damping: Option<f64>,
     /// Kinetic damping in every rest (stages 3-5): each time the grains' total kinetic
     /// energy (at the inertia they move with) passes a peak, every grain is stopped (dynamic
     /// relaxation; PFC's `calm` applied at kinetic-energy peaks). A numerical device of the
@@ -173,6 +180,7 @@ impl SampleSpec {
             keep_rest_damping: false,
             density_scale: 10.0,
             stage_damping: None,
+            deposit_damping: None,
             calm: false,
             trace: false,
         }
@@ -229,13 +237,15 @@ impl SampleSpec {
                 message: format!("must be >= 1 (1 = true inertia), got {}", self.density_scale),
             });
         }
-        if let Some(d) = self.stage_damping
-            && !(d.is_finite() && (0.0..1.0).contains(&d))
-        {
-            return Err(GrainError::Invalid {
-                what: "stage damping",
-                message: format!("must be a local damping coefficient in [0, 1), got {d}"),
-            });
+        for (what, value) in [("stage damping", self.stage_damping), ("deposit damping", self.deposit_damping)] {
+            if let Some(d) = value
+                && !(d.is_finite() && (0.0..1.0).contains(&d))
+            {
+                return Err(GrainError::Invalid {
+                    what,
+                    message: format!("must be a local damping coefficient in [0, 1), got {d}"),
+                });
+            }
         }
         for (what, value) in [("time step safety", Some(self.safety)), ("rest time step safety", self.rest_safety)] {
             if let Some(s) = value
@@ -460,6 +470,8 @@ struct Compaction<'a> {
     steps: StageSteps,
     /// The stiffness ramp has begun: the step is `rest_safety` of the critical one.
     stiffening: bool,
+    /// The first press round (the deposit) is over.
+    deposited: bool,
     /// Void ratio when the stiffness ramp began [-].
     soft_void_ratio: f64,
     used: u64,
@@ -541,6 +553,7 @@ impl<'a> Compaction<'a> {
             mean_size,
             steps: StageSteps::default(),
             stiffening: false,
+            deposited: false,
             soft_void_ratio: f64::NAN,
             used: 0,
             lowest_friction: spec.material.friction,
@@ -741,8 +754,21 @@ impl<'a> Compaction<'a> {
         }
     }
 
+    /// Every grain's local damping coefficient [-].
+    fn set_local_damping(&mut self, damping: f64) {
+        for &id in &self.bodies {
+            if let Some(b) = self.world.rigid_body_mut(id) {
+                b.local_damping = damping;
+            }
+        }
+    }
+
     fn press(&mut self) -> Result<(), GrainError> {
         self.set_inertia(true);
+        let deposit = if self.deposited { None } else { self.spec.deposit_damping };
+        if let Some(d) = deposit {
+            self.set_local_damping(d);
+        }
         let mut friction = self.law.friction();
         self.set_compaction_law(friction, self.spec.stiffness_scale, true)?;
         let area = std::f64::consts::PI * self.spec.radius * self.spec.radius;
@@ -792,6 +818,10 @@ impl<'a> Compaction<'a> {
             }
         }
         self.world.set_wall_velocity(self.platen, Vec3::zeros())?;
+        if deposit.is_some() {
+            self.set_inertia(true);
+        }
+        self.deposited = true;
         self.lowest_friction = friction;
         self.trace("pressed", 0, self.world.unbalanced_ratio());
         Ok(())
