@@ -81,6 +81,15 @@ fn a_rest_safety_above_one_is_refused_at_its_key() {
     assert!(err.contains("(0, 1]") && err.contains("0.75"), "{err}");
 }
 
+#[test]
+fn a_deposit_damping_of_one_is_refused_at_its_key() {
+    let dir = scratch("deposit-damping");
+    let generate = "sample generate cylinder radius 50 mm height 60 mm void_ratio 0.9 gradation \"small\" meshes meshes spheres 4 material ballast deposit_damping 1\n";
+    let err = run(&dir, "bad.impact", &format!("{HEAD}{}{generate}", meshes())).unwrap_err();
+    assert!(err.contains("impact::arg::range") && err.contains("deposit damping 1"), "{err}");
+    assert!(err.contains("[0, 1)"), "{err}");
+}
+
 /// A target looser than the grains settle to under gravity cannot be reached (the platen
 /// only presses): the run ends with the sample it has and a warning naming the cause.
 #[test]
@@ -90,6 +99,7 @@ fn a_sample_denser_than_its_target_is_reported() {
     let (_, text) = run(&dir, "dense.impact", &format!("{HEAD}{}{generate}", meshes())).unwrap();
     assert!(text.contains("warning: void ratio") && text.contains("outside the target's band 3 +- 0.02"), "{text}");
     assert!(text.contains("denser than the target") && text.contains("rolling_friction"), "{text}");
+    assert!(text.contains("deposit_damping 0.7"), "{text}");
 }
 
 #[test]

@@ -524,8 +524,8 @@ fn band_warning(s: &Sample, spec: &SampleSpec) -> Option<String> {
         )
     } else if e < low {
         "the grains settled denser than the target, which the platen cannot undo (it only presses): \
-         give them more rolling resistance (10-sphere clumps of the shipped meshes rest near e 0.74 at \
-         rolling_friction 0.6) or draw another seed (docs/grains.md)"
+         land them gentler (deposit_damping 0.7), give them more rolling resistance (10-sphere clumps of \
+         the shipped meshes rest near e 0.74 at rolling_friction 0.6) or draw another seed (docs/grains.md)"
             .to_string()
     } else if e > spec.void_ratio + tol {
         "the press rounds did not bring it down: raise max_stress or lower compaction_friction (docs/grains.md)"

@@ -175,6 +175,39 @@ fn a_sample_rested_at_a_longer_step_meets_the_targets() {
     assert!(generate_sample(&templates, &env.mid_curve(0.019), &bad).is_err());
 }
 
+/// `deposit_damping`: grains that fall under local damping alpha accelerate at (1 - alpha) g,
+/// so at 0.7 they land gentler than at the stage damping 0.1 and the deposit is looser. The
+/// target (e 1.2) is looser than either deposit, so the platen only follows the grains down
+/// and the final void ratio is the deposit's own, settled under gravity (measured: 0.779
+/// against 0.714). The rest is loose (ratio 3e-2) to keep the test short; an out-of-range
+/// value is refused.
+#[test]
+fn a_damped_deposit_is_looser() {
+    let templates = templates(4);
+    let curve = Envelope::as2758_7().mid_curve(0.019);
+    let spec = SampleSpec {
+        ratio: 3e-2,
+        settle_ratio: 3e-2,
+        stage_steps: 20_000,
+        stage_damping: Some(0.1),
+        ..SampleSpec::new(0.075, 0.1, 1.2, ballast(), 3)
+    };
+    let fast = generate_sample(&templates, &curve, &spec).unwrap();
+    let gentle = generate_sample(&templates, &curve, &SampleSpec { deposit_damping: Some(0.7), ..spec }).unwrap();
+    print(&fast);
+    print(&gentle);
+    assert_eq!(fast.grains.len(), gentle.grains.len());
+    assert!(fast.void_ratio < 1.0 && gentle.void_ratio < 1.0, "both settle below the platen's target");
+    assert!(
+        gentle.void_ratio > fast.void_ratio + 0.03,
+        "deposit at 0.7: e {:.4}; at 0.1: e {:.4}",
+        gentle.void_ratio,
+        fast.void_ratio
+    );
+    let bad = SampleSpec { deposit_damping: Some(1.0), ..spec };
+    assert!(generate_sample(&templates, &curve, &bad).unwrap_err().to_string().contains("deposit damping"));
+}
+
 /// Same seed, same sample, bit for bit, with 1 and 2 threads (a looser run: final ratio
 /// 3e-2); another seed gives another sample.
 #[test]
