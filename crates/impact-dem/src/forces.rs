@@ -103,6 +103,12 @@ impl Hot {
 }
 
 impl ForceScratch {
+    /// Indices of the touching pairs of the last force stage that recorded them
+    /// ([`StepInputs::touching`]), partition 0's then partition 1's: together in pair order.
+    pub(crate) fn touching(&self) -> [&[u32]; PARTS] {
+        [&self.chunks[0].touching, &self.chunks[1].touching]
+    }
+
     /// The hot records for the drift to write (sized to `n`); the next force stage uses them
     /// as they are. NOTE: only for a drift that is followed by the force stage of that step
     /// with no change of sphere state in between.
@@ -175,6 +181,8 @@ pub(crate) struct StepInputs {
     pub dt: f64,
     /// Optional statistics.
     pub want: Want,
+    /// Record the touching pairs' indices ([`ForceScratch::touching`], for the rolling stage).
+    pub touching: bool,
 }
 
 /// Computes all contact forces and the unbalanced force of every sphere.
@@ -186,7 +194,7 @@ pub(crate) fn compute_forces(
     step: StepInputs,
     scratch: &mut ForceScratch,
 ) -> ForceStats {
-    let StepInputs { gravity, dt, want } = step;
+    let StepInputs { gravity, dt, want, touching } = step;
     for w in walls.iter_mut() {
         w.force = Vec3::zeros();
         w.torque = Vec3::zeros();
@@ -203,7 +211,7 @@ pub(crate) fn compute_forces(
         let SphereSet { pos, vel, omega, radius, .. } = &*s;
         let ctx = ForceCtx { pos, vel, omega, radius, walls, dt };
         let job = WallJob { ctx: &ctx, wc, want, res: &mut wres, shear: &mut wshear };
-        pair_stage(pairs, (dt, want), scratch, &mut stats, job);
+        pair_stage(pairs, (dt, want, touching), scratch, &mut stats, job);
     }
     wc.shear = wshear;
     wc.res = wres;
@@ -262,6 +270,8 @@ struct RangeCtx<'a> {
     hertz: bool,
     /// Every pair uses the one table entry (its constants are filled into the lanes once).
     uniform: bool,
+    /// Record the touching pairs' indices in [`ChunkScratch::touching`].
+    touching: bool,
 }
 
 /// Pairs per sub-range of the touching search: at most one lane block of touching pairs,
@@ -274,6 +284,8 @@ const SUB: usize = LANES;
 #[derive(Debug, Clone, Default)]
 pub(crate) struct ChunkScratch {
     lanes: Box<Lanes>,
+    /// Indices of the partition's touching pairs this step, in pair order (when recorded).
+    touching: Vec<u32>,
 }
 
 /// Per-lane data of one sub-range (lane `l` is its `l`-th touching pair).
@@ -403,6 +415,9 @@ fn process_range<const ENERGY: bool>(
         let cnt = lanes.find_touching(rc, base, shear);
         if cnt == 0 {
             continue;
+        }
+        if rc.touching {
+            cs.touching.extend(lanes.k[..cnt].iter().map(|&k| (base + k as usize) as u32));
         }
         lanes.distance_terms(cnt, rc.hertz);
         // One law for the whole block: its lane kernel; else pair by pair.
@@ -563,7 +578,7 @@ fn process_range_reference<const ENERGY: bool>(
     rc: &RangeCtx,
     base: usize,
     shear: &mut [Vec3],
-    part: &mut ForceStats,
+    (part, touching): (&mut ForceStats, &mut Vec<u32>),
     load: &mut [[Vec3; 2]],
 ) {
     let RangeCtx { dt, want, hot, pairs, .. } = *rc;
@@ -581,6 +596,9 @@ fn process_range_reference<const ENERGY: bool>(
         if d2 >= rsum * rsum {
             *sh = Vec3::zeros();
             continue;
+        }
+        if rc.touching {
+            touching.push(p as u32);
         }
         let dist = d2.sqrt();
         let n = d * (1.0 / dist);
@@ -629,6 +647,7 @@ fn run_partition_body(rc: &RangeCtx, part: Partition) -> ForceStats {
     if rc.uniform {
         cs.lanes.fill_consts(&rc.pairs.table[0]);
     }
+    cs.touching.clear();
     let mut stats = ForceStats::default();
     let m = shear.len();
     let mut start = 0;
@@ -638,9 +657,9 @@ fn run_partition_body(rc: &RangeCtx, part: Partition) -> ForceStats {
         let sh = &mut shear[start..end];
         if crate::isa::reference_pair_kernel() {
             if rc.want.energy {
-                process_range_reference::<true>(rc, base + start, sh, &mut part, load);
+                process_range_reference::<true>(rc, base + start, sh, (&mut part, &mut cs.touching), load);
             } else {
-                process_range_reference::<false>(rc, base + start, sh, &mut part, load);
+                process_range_reference::<false>(rc, base + start, sh, (&mut part, &mut cs.touching), load);
             }
         } else if rc.want.energy {
             process_range::<true>(rc, base + start, sh, &mut part, cs, load);
@@ -690,7 +709,7 @@ const TOUCH_COST: u64 = 4;
 
 fn pair_stage(
     pairs: &mut PairStore,
-    (dt, want): (f64, Want),
+    (dt, want, touching): (f64, Want, bool),
     scratch: &mut ForceScratch,
     stats: &mut ForceStats,
     walls: WallJob,
@@ -711,6 +730,7 @@ fn pair_stage(
             pairs,
             hertz: pairs.table.iter().any(|c| c.kind == 1),
             uniform: pairs.table.len() == 1,
+            touching,
         };
         let (s0, s1) = shear.split_at_mut(split);
         let (l0, l1) = loads.split_at_mut(1);

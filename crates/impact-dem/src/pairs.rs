@@ -35,6 +35,9 @@ pub(crate) struct PairStore {
     pub chunk_touch: Vec<u32>,
     /// Per-block candidate lists of the parallel search.
     blocks: Vec<SearchBlock>,
+    /// Rebuilds so far: pair indices are valid within one rebuild (the rolling stage keeps
+    /// the indices of the pairs that hold a moment between rebuilds).
+    pub rebuilds: u64,
 }
 
 /// Candidate pairs of one block of spheres.
@@ -156,6 +159,7 @@ impl PairStore {
         std::mem::swap(&mut self.j, &mut self.scratch_j);
         std::mem::swap(&mut self.shear, &mut self.scratch_shear);
         std::mem::swap(&mut self.rolling, &mut self.scratch_rolling);
+        self.rebuilds += 1;
         let m = self.i.len();
         self.cidx.clear();
         self.table.clear();

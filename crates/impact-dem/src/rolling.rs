@@ -90,74 +90,99 @@ pub(crate) fn any_rolling(pairs: &PairStore, wc: &WallContacts) -> bool {
     pairs.table.iter().chain(wc.consts.iter()).any(|c| c.c_kr > 0.0)
 }
 
-/// Pairs a parallel task of the pair part takes [-]. NOTE: a constant, not the thread count,
-/// so the energy sums (chunk partials added in chunk order) are the same for any thread count.
+/// Pairs whose energy terms are summed together, the partial sums then added in order [-].
+/// NOTE: a constant, not the thread count, so the energy sums are the same for any thread
+/// count; the grouping by pair index keeps them what they were when every pair was walked.
 const CHUNK: usize = 2048;
+
+/// Touching pairs a parallel task of the pair part takes [-].
+const TASK: usize = 512;
 
 /// Reusable buffers of the rolling stage.
 #[derive(Debug, Default, Clone)]
 pub(crate) struct RollingScratch {
-    /// Moment on i of each pair this step [N m] (zero when apart).
-    out: Vec<Vec3>,
-    /// Energy partials of each chunk of pairs.
+    /// The touching pairs of this step, in pair order.
+    touching: Vec<u32>,
+    /// The pairs that may hold a moment: the touching pairs of the last step.
+    held: Vec<u32>,
+    /// `PairStore::rebuilds` when `held` was taken (its indices are valid while it holds).
+    held_at: Option<u64>,
+    /// Each touching pair's result, in `touching` order.
+    res: Vec<PairRolling>,
+    /// Energy partials of each chunk of `CHUNK` pairs.
     sums: Vec<RollingOut>,
 }
 
+/// One touching pair's rolling update.
+#[derive(Debug, Default, Clone, Copy)]
+struct PairRolling {
+    /// The stored moment after the step [N m].
+    stored: Vec3,
+    /// The moment and energy terms; `None` for a pair without rolling resistance.
+    out: Option<RollingOut>,
+}
+
 /// Adds the rolling moments of every touching pair and plane/cylinder wall contact to the
-/// spheres' torques (and the walls'); slip, dashpot and strain energy go to `stats`. The pairs'
-/// moments are computed in parallel chunks and added serially in pair order, then the wall
-/// contacts' in list order.
+/// spheres' torques (and the walls'); slip, dashpot and strain energy go to `stats`.
+/// `touching` holds the pair stage's touching pairs (partition 0's, then 1's: in pair order).
+/// Pairs apart lose their moment; the touching pairs' moments are computed in parallel and
+/// added serially in pair order, then the wall contacts' in list order.
 pub(crate) fn rolling_stage(
     s: &mut SphereSet,
     (pairs, wc): (&mut PairStore, &mut WallContacts),
     walls: &mut [Wall],
     (dt, stats): (f64, &mut ForceStats),
-    scratch: &mut RollingScratch,
+    (touching, scratch): ([&[u32]; 2], &mut RollingScratch),
 ) {
     let m = pairs.len();
     pairs.rolling.resize(m, Vec3::zeros());
-    scratch.out.resize(m, Vec3::zeros());
-    scratch.sums.resize(m.div_ceil(CHUNK), RollingOut::default());
+    scratch.touching.clear();
+    for part in touching {
+        scratch.touching.extend_from_slice(part);
+    }
+    forget_apart(pairs, scratch);
+    let t = scratch.touching.len();
+    scratch.res.resize(t, PairRolling::default());
     {
         let (pos, radius, omega) = (&s.pos, &s.radius, &s.omega);
-        let PairStore { i: pi, j: pj, cidx, table, rolling, .. } = &mut *pairs;
-        let (pi, pj, cidx, table) = (&*pi, &*pj, &*cidx, &*table);
-        rolling
-            .par_chunks_mut(CHUNK)
-            .zip(scratch.out.par_chunks_mut(CHUNK))
-            .zip(scratch.sums.par_iter_mut())
-            .enumerate()
-            .for_each(|(ch, ((moments, out), sum))| {
-                *sum = RollingOut::default();
-                for (k, (mr, o)) in moments.iter_mut().zip(out.iter_mut()).enumerate() {
-                    let p = ch * CHUNK + k;
-                    *o = Vec3::zeros();
-                    let c = &table[cidx[p] as usize];
-                    let (i, j) = (pi[p] as usize, pj[p] as usize);
-                    let d = pos[i] - pos[j];
-                    let reach = radius[i] + radius[j];
-                    let d2 = d.dot(&d);
-                    if c.c_kr <= 0.0 || d2 >= reach * reach || d2 == 0.0 {
-                        *mr = Vec3::zeros(); // apart: the moment goes with the contact
-                        continue;
-                    }
-                    let dist = d2.sqrt();
-                    let r = rolling_moment(c, d / dist, omega[i] - omega[j], c.c_kn * (reach - dist), mr, dt);
-                    *o = r.moment;
-                    sum.add(&r);
+        let PairStore { i: pi, j: pj, cidx, table, rolling, .. } = &*pairs;
+        scratch.touching.par_chunks(TASK).zip(scratch.res.par_chunks_mut(TASK)).for_each(|(ps, rs)| {
+            for (&p, r) in ps.iter().zip(rs.iter_mut()) {
+                let p = p as usize;
+                let c = &table[cidx[p] as usize];
+                let (i, j) = (pi[p] as usize, pj[p] as usize);
+                let d = pos[i] - pos[j];
+                let reach = radius[i] + radius[j];
+                let d2 = d.dot(&d);
+                if c.c_kr <= 0.0 || d2 >= reach * reach || d2 == 0.0 {
+                    *r = PairRolling::default();
+                    continue;
                 }
-            });
+                let dist = d2.sqrt();
+                let mut stored = rolling[p];
+                let o = rolling_moment(c, d / dist, omega[i] - omega[j], c.c_kn * (reach - dist), &mut stored, dt);
+                *r = PairRolling { stored, out: Some(o) };
+            }
+        });
+    }
+    scratch.sums.clear();
+    scratch.sums.resize(m.div_ceil(CHUNK), RollingOut::default());
+    for (&p, r) in scratch.touching.iter().zip(&scratch.res) {
+        let p = p as usize;
+        pairs.rolling[p] = r.stored;
+        let Some(o) = &r.out else { continue };
+        scratch.sums[p / CHUNK].add(o);
+        if o.moment != Vec3::zeros() {
+            s.torque[pairs.i[p] as usize] += o.moment;
+            s.torque[pairs.j[p] as usize] -= o.moment;
+        }
     }
     let mut sum = RollingOut::default();
     for part in &scratch.sums {
         sum.add(part);
     }
-    for (p, mo) in scratch.out.iter().enumerate() {
-        if *mo != Vec3::zeros() {
-            s.torque[pairs.i[p] as usize] += mo;
-            s.torque[pairs.j[p] as usize] -= mo;
-        }
-    }
+    std::mem::swap(&mut scratch.held, &mut scratch.touching);
+    scratch.held_at = Some(pairs.rebuilds);
     wc.rolling.resize(wc.len(), Vec3::zeros());
     for k in 0..wc.len() {
         let c = wc.consts[k];
@@ -182,4 +207,37 @@ pub(crate) fn rolling_stage(
     stats.slip += sum.slip;
     stats.dash += sum.dash;
     stats.strain += sum.strain;
+}
+
+/// Zeroes the moment of every pair not touching this step (a moment goes with its contact).
+/// Between rebuilds only the pairs that touched at the last step can hold one; after a
+/// rebuild (new indices) every pair is checked.
+fn forget_apart(pairs: &mut PairStore, scratch: &RollingScratch) {
+    let now = &scratch.touching;
+    // NOTE: bits, not ==, so a -0.0 moment is also made +0.0, as the full write did.
+    let clear = |m: &mut Vec3| {
+        if (m.x.to_bits() | m.y.to_bits() | m.z.to_bits()) != 0 {
+            *m = Vec3::zeros();
+        }
+    };
+    if scratch.held_at == Some(pairs.rebuilds) {
+        let mut k = 0;
+        for &h in &scratch.held {
+            while k < now.len() && now[k] < h {
+                k += 1;
+            }
+            if k == now.len() || now[k] != h {
+                clear(&mut pairs.rolling[h as usize]);
+            }
+        }
+    } else {
+        let mut k = 0;
+        for (p, m) in pairs.rolling.iter_mut().enumerate() {
+            if k < now.len() && now[k] as usize == p {
+                k += 1;
+            } else {
+                clear(m);
+            }
+        }
+    }
 }

@@ -655,13 +655,15 @@ impl World {
                     energy: self.settings.track_energy,
                     force_sum: self.want_force_sum || self.settings.force_statistics,
                 },
+                touching: self.rolling_on,
             },
             &mut self.scratch_parts,
         );
         if self.rolling_on {
             let lists = (&mut self.pairs, &mut self.wall_contacts);
             let step = (dt, &mut self.stats);
-            crate::rolling::rolling_stage(&mut self.spheres, lists, &mut self.walls, step, &mut self.rolling_scratch);
+            let touching = (self.scratch_parts.touching(), &mut self.rolling_scratch);
+            crate::rolling::rolling_stage(&mut self.spheres, lists, &mut self.walls, step, touching);
         }
         self.mesh_wall_stage(dt)?;
         self.accumulate_body_loads();
