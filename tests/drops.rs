@@ -82,6 +82,23 @@ body create hammer mass {hammer_kg} kg inertia (1, 1, 1) kg*m^2 position (0 m, 0
     )
 }
 
+/// The light hammer's mass [kg] and gravity [m/s^2] of the linear-contact cases.
+const HAMMER_KG: f64 = 1.0;
+const G: f64 = 9.81;
+
+/// The 1 kg hammer released at contact from 50 mm onto a 2e4 N/m face over the 1000 kg plate
+/// on a 1e9 N/m floor, undamped, for 30 ms sampled every step; `print` follows the drop.
+/// Returns the output, the results file, the contact stiffness (the material mix
+/// 2 k1 k2 / (k1 + k2) of face and plate) [N/m] and the impact speed sqrt(2 g h) [m/s].
+fn drop_on_linear_contact(tag: &str, print: &str) -> (String, PathBuf, f64, f64) {
+    let (k1, k2, h) = (2e4, 1e9, 0.05);
+    let main = scene(1e9, 1000.0, HAMMER_KG, k1, 0.0)
+        + "drop hammer hammer plate plate height 50 mm time 30 ms rate 1e6 Hz\n"
+        + print;
+    let (out, path) = run(tag, &main);
+    (out, path, 2.0 * k1 * k2 / (k1 + k2), (2.0 * G * h).sqrt())
+}
+
 /// Peak force of a hammer of mass m released at contact with v = sqrt(2 g h) onto a linear
 /// contact of stiffness k over a (nearly) fixed plate: energy balance 1/2 k x^2 = 1/2 m v^2 +
 /// m g x gives F = k x = m g + sqrt((m g)^2 + k m v^2) (the analytic sqrt(k m) v plus gravity).
@@ -90,14 +107,8 @@ body create hammer mass {hammer_kg} kg inertia (1, 1, 1) kg*m^2 position (0 m, 0
 #[test]
 fn peak_force_of_hammer_on_linear_contact() {
     let _s = serial();
-    let (m, g, h) = (1.0f64, 9.81f64, 0.05f64);
-    let (k1, k2) = (2e4, 1e9);
-    let main = scene(1e9, 1000.0, m, k1, 0.0)
-        + "drop hammer hammer plate plate height 50 mm time 30 ms rate 1e6 Hz\n\
-           print \"peak\", drop.peak_force\n";
-    let (out, path) = run("peak", &main);
-    let k = 2.0 * k1 * k2 / (k1 + k2);
-    let v = (2.0 * g * h).sqrt();
+    let (out, path, k, v) = drop_on_linear_contact("peak", "print \"peak\", drop.peak_force\n");
+    let (m, g) = (HAMMER_KG, G);
     let expect = m * g + ((m * g).powi(2) + k * m * v * v).sqrt();
     let peak = numbers(&out, "peak")[0];
     eprintln!("peak {peak} N, analytic {expect} N");
@@ -121,14 +132,10 @@ fn peak_force_of_hammer_on_linear_contact() {
 #[test]
 fn pulse_width_and_impulse_of_hammer_on_linear_contact() {
     let _s = serial();
-    let (m, g, h) = (1.0f64, 9.81f64, 0.05f64);
-    let (k1, k2) = (2e4, 1e9);
-    let main = scene(1e9, 1000.0, m, k1, 0.0)
-        + "drop hammer hammer plate plate height 50 mm time 30 ms rate 1e6 Hz\n\
-           print \"width\", drop.pulse_width, \"impulse\", drop.impulse\n";
-    let (out, path) = run("pulse", &main);
-    let k = 2.0 * k1 * k2 / (k1 + k2);
-    let (v, w) = ((2.0 * g * h).sqrt(), (k / m).sqrt());
+    let print = "print \"width\", drop.pulse_width, \"impulse\", drop.impulse\n";
+    let (out, path, k, v) = drop_on_linear_contact("pulse", print);
+    let (m, g) = (HAMMER_KG, G);
+    let w = (k / m).sqrt();
     let x0 = m * g / k;
     let a = (x0 * x0 + (v / w).powi(2)).sqrt();
     let width = (std::f64::consts::PI - 2.0 * ((a - x0) / (2.0 * a)).asin()) / w;
