@@ -87,7 +87,7 @@ fn a_deposit_damping_of_one_is_refused_at_its_key() {
     let generate = "sample generate cylinder radius 50 mm height 60 mm void_ratio 0.9 gradation \"small\" meshes meshes spheres 4 material ballast deposit_damping 1\n";
     let err = run(&dir, "bad.impact", &format!("{HEAD}{}{generate}", meshes())).unwrap_err();
     assert!(err.contains("impact::arg::range") && err.contains("deposit damping 1"), "{err}");
-    assert!(err.contains("[0, 1)"), "{err}");
+    assert!(err.contains("[0, 1)") && err.contains("0.3 g"), "{err}");
 }
 
 /// A target looser than the grains settle to under gravity cannot be reached (the platen

@@ -271,9 +271,19 @@ fn spec(it: &Interp, a: &Args, material: impact_dem::MaterialId) -> Result<Sampl
     spec.density_scale = a.f64("density_scale");
     spec.stage_damping = a.opt_f64("stage_damping");
     spec.deposit_damping = a.opt_f64("deposit_damping");
-    for (key, what, value) in [
-        ("stage_damping", "stage damping", spec.stage_damping),
-        ("deposit_damping", "deposit damping", spec.deposit_damping),
+    for (key, what, value, help) in [
+        (
+            "stage_damping",
+            "stage damping",
+            spec.stage_damping,
+            "the paper's local damping is 0.7; 0.3 rests the soft stages faster (docs/grains.md)",
+        ),
+        (
+            "deposit_damping",
+            "deposit damping",
+            spec.deposit_damping,
+            "0.7 lets the grains fall at 0.3 g and land gentler, for a looser deposit (docs/grains.md)",
+        ),
     ] {
         if let Some(d) = value
             && !(0.0..1.0).contains(&d)
@@ -283,7 +293,7 @@ fn spec(it: &Interp, a: &Args, material: impact_dem::MaterialId) -> Result<Sampl
                 format!("{what} {d}: a local damping coefficient is in [0, 1)"),
             )
             .at(a.span(key))
-            .with_help("the paper's local damping is 0.7; 0.3 rests the soft stages faster (docs/grains.md)"));
+            .with_help(help));
         }
     }
     spec.calm = a.flag("calm");
