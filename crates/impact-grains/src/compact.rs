@@ -749,9 +749,9 @@ impl<'a> Compaction<'a> {
         for (&id, &scale) in self.bodies.iter().zip(&self.scales) {
             if let Some(b) = self.world.rigid_body_mut(id) {
                 b.inertia_scale = if scaled { scale } else { 1.0 };
-                b.local_damping = damping;
             }
         }
+        self.set_local_damping(damping);
     }
 
     /// Every grain's local damping coefficient [-].
