@@ -490,14 +490,16 @@ fn run_drop(it: &mut Interp, spec: &DropSpec, impact_energy: f64, t0: f64) -> Re
     // NOTE: filtered after the drop, causally from rest (the 4th-order response itself; a
     // forward-backward pass would square it); the peak is that of the filtered signal.
     let smp = &mut it.host.drops.samples;
-    let (peak, width) = match &filter {
+    let measured = match &filter {
         Some(bw) => {
             smp.impact_force_filtered = bw.filter(&smp.impact_force);
-            let peak = smp.impact_force_filtered.iter().copied().fold(0.0, f64::max);
-            (peak, pulse::half_peak_width(&smp.time, &smp.impact_force_filtered))
+            &smp.impact_force_filtered
         }
-        None => (peak_raw, pulse::half_peak_width(&smp.time, &smp.impact_force)),
+        None => &smp.impact_force,
     };
+    // NOTE: without a filter this is `peak_raw` (a max is exact in any order).
+    let peak = measured.iter().copied().fold(0.0, f64::max);
+    let width = pulse::half_peak_width(&smp.time, measured);
     let impulse = pulse::impulse(t0, force_at_release, &smp.time, &smp.impact_force);
     Ok(DropPeaks { force: peak, force_raw: peak_raw, width, impulse, kinetic: max_ke, strain: max_strain })
 }
