@@ -436,9 +436,21 @@ impl RigidBody {
         // R_k(-theta) applied to (la, lb).
         l[a] = c * la + s * lb;
         l[b] = -s * la + c * lb;
-        let mut axis_q = nalgebra::Quaternion::new(ch, 0.0, 0.0, 0.0);
-        axis_q.coords[k] = sh; // coords = (i, j, k, w)
-        self.orientation = UnitQuaternion::new_unchecked(self.orientation.into_inner() * axis_q);
+        self.orientation = UnitQuaternion::new_unchecked(turn_about_axis(self.orientation.into_inner(), k, sh, ch));
+    }
+}
+
+/// `q * (ch + sh e_k)`, the product with a rotation about body axis k (half-angle sine `sh`
+/// and cosine `ch`), with the zero terms of the general product left out: each component
+/// keeps the general product's two non-zero terms in its order, so the result is the same
+/// bit for bit (subtracting or adding a zero product is exact) at half the multiplies.
+#[inline(always)]
+fn turn_about_axis(q: nalgebra::Quaternion<f64>, k: usize, sh: f64, ch: f64) -> nalgebra::Quaternion<f64> {
+    let [a0, a1, a2, a3] = [q.coords[0], q.coords[1], q.coords[2], q.coords[3]]; // (i, j, k, w)
+    match k {
+        0 => nalgebra::Quaternion::new(a3 * ch - a0 * sh, a3 * sh + a0 * ch, a1 * ch + a2 * sh, a2 * ch - a1 * sh),
+        1 => nalgebra::Quaternion::new(a3 * ch - a1 * sh, a0 * ch - a2 * sh, a3 * sh + a1 * ch, a0 * sh + a2 * ch),
+        _ => nalgebra::Quaternion::new(a3 * ch - a2 * sh, a0 * ch + a1 * sh, a1 * ch - a0 * sh, a3 * sh + a2 * ch),
     }
 }
 

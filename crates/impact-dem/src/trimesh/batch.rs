@@ -44,7 +44,8 @@ struct ChunkBuffers {
     lists: CandidateLists,
 }
 
-/// Candidate triangles of one chunk's spheres (CSR layout).
+/// Candidate triangles of one chunk's spheres (CSR layout over the near spheres only: most
+/// spheres of a chunk have none, and the per-step pass then skips them without a look).
 #[derive(Debug, Clone, Default)]
 struct CandidateLists {
     valid: bool,
@@ -53,9 +54,35 @@ struct CandidateLists {
     centre: Vec<Vector3<f64>>,
     /// Radius at the rebuild [m].
     radius: Vec<f64>,
-    /// Sphere k's triangles are `tris[start[k]..start[k + 1]]`.
+    /// Chunk-local indices of the spheres with candidates, ascending.
+    near: Vec<u32>,
+    /// Near sphere k's triangles are `tris[start[k]..start[k + 1]]`.
     start: Vec<u32>,
     tris: Vec<u32>,
+}
+
+impl CandidateLists {
+    /// Whether a sphere moved more than `skin / 2` relative to the mesh or changed radius
+    /// since the rebuild (a NaN centre counts as moved). No early exit: the pass over a chunk
+    /// is a branch-free reduction the compiler vectorises, cheaper than stopping at the first.
+    fn stale(
+        &self,
+        centres: &[Vector3<f64>],
+        radii: &[f64],
+        skin: f64,
+        local: impl Fn(&Vector3<f64>) -> Vector3<f64>,
+    ) -> bool {
+        if !self.valid || self.skin != skin || self.centre.len() != centres.len() {
+            return true;
+        }
+        let half2 = 0.25 * skin * skin;
+        let mut moved = false;
+        for ((c, &r), (c0, &r0)) in centres.iter().zip(radii).zip(self.centre.iter().zip(&self.radius)) {
+            let moved2 = (local(c) - c0).norm_squared();
+            moved |= !(moved2 <= half2) | (r != r0);
+        }
+        moved
+    }
 }
 
 impl MeshContactBatch {
@@ -126,46 +153,53 @@ impl MeshContactBatch {
 
 impl ChunkBuffers {
     fn query_listed(&mut self, mesh: &TriMesh, centres: &[Vector3<f64>], radii: &[f64], first: usize, skin: f64) {
-        let lists = &mut self.lists;
         // Every sphere is checked at every step: a mesh in the world frame (the deformable
         // walls) skips the transform, which is exact then.
-        let identity = mesh.pose_is_identity();
-        let local = |c: &Vector3<f64>| if identity { *c } else { mesh.to_mesh_frame(c) };
-        let half2 = 0.25 * skin * skin;
-        let stale = !lists.valid
-            || lists.skin != skin
-            || lists.centre.len() != centres.len()
-            || centres.iter().zip(radii).enumerate().any(|(k, (c, &r))| {
-                let moved2 = (local(c) - lists.centre[k]).norm_squared();
-                r != lists.radius[k] || moved2.is_nan() || moved2 > half2
-            });
+        let stale = if mesh.pose_is_identity() {
+            self.lists.stale(centres, radii, skin, |c| *c)
+        } else {
+            self.lists.stale(centres, radii, skin, |c| mesh.to_mesh_frame(c))
+        };
         if stale {
-            lists.centre.clear();
-            lists.radius.clear();
-            lists.start.clear();
-            lists.tris.clear();
-            lists.start.push(0);
-            for (c, &r) in centres.iter().zip(radii) {
-                let cl = local(c);
-                if r > 0.0 && cl.iter().all(|x| x.is_finite()) {
-                    mesh.triangles_within(&cl, r + skin, &mut self.scratch, &mut lists.tris);
-                }
-                lists.centre.push(cl);
-                lists.radius.push(r);
-                lists.start.push(lists.tris.len() as u32);
-            }
-            lists.skin = skin;
-            lists.valid = true;
+            self.rebuild(mesh, centres, radii, skin);
         }
+        let identity = mesh.pose_is_identity();
+        let lists = &self.lists;
         let MeshQueryScratch { candidates, kept, .. } = &mut self.scratch;
-        for (k, (c, &r)) in centres.iter().zip(radii).enumerate() {
+        for (k, &local_index) in lists.near.iter().enumerate() {
+            let i = local_index as usize;
             let tris = &lists.tris[lists.start[k] as usize..lists.start[k + 1] as usize];
-            if tris.is_empty() {
-                continue;
-            }
+            let c = if identity { centres[i] } else { mesh.to_mesh_frame(&centres[i]) };
             self.found.clear();
-            mesh.contacts_among(&local(c), r, tris, candidates, kept, &mut self.found);
-            self.out.extend(self.found.iter().map(|m| ((first + k) as u32, *m)));
+            mesh.contacts_among(&c, radii[i], tris, candidates, kept, &mut self.found);
+            self.out.extend(self.found.iter().map(|m| ((first + i) as u32, *m)));
         }
+    }
+
+    /// New candidate lists for the chunk: per sphere the triangles within `radius + skin`.
+    fn rebuild(&mut self, mesh: &TriMesh, centres: &[Vector3<f64>], radii: &[f64], skin: f64) {
+        let identity = mesh.pose_is_identity();
+        let lists = &mut self.lists;
+        lists.centre.clear();
+        lists.radius.clear();
+        lists.near.clear();
+        lists.start.clear();
+        lists.tris.clear();
+        lists.start.push(0);
+        for (k, (c, &r)) in centres.iter().zip(radii).enumerate() {
+            let cl = if identity { *c } else { mesh.to_mesh_frame(c) };
+            if r > 0.0 && cl.iter().all(|x| x.is_finite()) {
+                let before = lists.tris.len();
+                mesh.triangles_within(&cl, r + skin, &mut self.scratch, &mut lists.tris);
+                if lists.tris.len() > before {
+                    lists.near.push(k as u32);
+                    lists.start.push(lists.tris.len() as u32);
+                }
+            }
+            lists.centre.push(cl);
+            lists.radius.push(r);
+        }
+        lists.skin = skin;
+        lists.valid = true;
     }
 }
