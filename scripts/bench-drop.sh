@@ -14,10 +14,13 @@ case "$size" in
   *) echo "usage: $0 [full|reduced]" >&2; exit 2 ;;
 esac
 bash scripts/setup.sh
-cargo build --release --locked --bin impact
+# The profile of scripts/run-example.sh (fat LTO, one codegen unit: about 0.9x the time of
+# `release`, same results bit for bit); PROFILE=release builds faster.
+profile=${PROFILE:-perf}
+cargo build --profile "$profile" --locked --bin impact
 target=${CARGO_TARGET_DIR:-target}
 out=out/bench-drop-$size.h5
 mkdir -p out
 echo "bench-drop $size: $script, $threads thread(s), $(nproc) core(s), load $(cut -d' ' -f1-3 /proc/loadavg)"
 /usr/bin/time -f "bench-drop $size: wall %e s, user %U s, system %S s" \
-  "$target/release/impact" run "$script" -o "$out" --threads "$threads"
+  "$target/$profile/impact" run "$script" -o "$out" --threads "$threads"

@@ -10,7 +10,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 threads=${THREADS:-2}
 bash scripts/setup.sh
-cargo build --release --locked --bin impact
+# The profile of scripts/run-example.sh (fat LTO, one codegen unit: about 0.9x the time of
+# `release`, same results bit for bit); PROFILE=release builds faster.
+profile=${PROFILE:-perf}
+cargo build --profile "$profile" --locked --bin impact
 target=${CARGO_TARGET_DIR:-target}
 mkdir -p out
 out=$(pwd)/out/bench-sample.h5
@@ -22,4 +25,4 @@ sed -e "s|sample save \"paper_sample.h5\"|sample save \"$out\"|" \
 grep -q "sample save \"$out\"" "$copy" || { echo "bench-sample: make_sample.impact changed; update this script" >&2; exit 1; }
 echo "bench-sample: make_sample.impact ${SAMPLE_EXTRA:-}, $threads thread(s), $(nproc) core(s), load $(cut -d' ' -f1-3 /proc/loadavg)"
 /usr/bin/time -f "bench-sample: wall %e s, user %U s, system %S s" \
-  "$target/release/impact" run "$copy" -o out/bench-sample-results.h5 --threads "$threads"
+  "$target/$profile/impact" run "$copy" -o out/bench-sample-results.h5 --threads "$threads"

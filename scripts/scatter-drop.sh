@@ -17,10 +17,13 @@ drops=${DROPS:-5}
 spheres=${SPHERES:-10}
 deposit=${DEPOSIT_DAMPING:-}
 bash scripts/setup.sh
-cargo build --release --locked --bin impact
+# The profile of scripts/run-example.sh (fat LTO, one codegen unit: about 0.9x the time of
+# `release`, same results bit for bit); PROFILE=release builds faster.
+profile=${PROFILE:-perf}
+cargo build --profile "$profile" --locked --bin impact
 target=${CARGO_TARGET_DIR:-target}
 case "$target" in /*) ;; *) target=$(pwd)/$target ;; esac
-bin=$target/release/impact
+bin=$target/$profile/impact
 out=$(pwd)/out/scatter
 mkdir -p "$out"
 paper=examples/paper
