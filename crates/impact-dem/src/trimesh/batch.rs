@@ -155,15 +155,15 @@ impl ChunkBuffers {
     fn query_listed(&mut self, mesh: &TriMesh, centres: &[Vector3<f64>], radii: &[f64], first: usize, skin: f64) {
         // Every sphere is checked at every step: a mesh in the world frame (the deformable
         // walls) skips the transform, which is exact then.
-        let stale = if mesh.pose_is_identity() {
+        let identity = mesh.pose_is_identity();
+        let stale = if identity {
             self.lists.stale(centres, radii, skin, |c| *c)
         } else {
             self.lists.stale(centres, radii, skin, |c| mesh.to_mesh_frame(c))
         };
         if stale {
-            self.rebuild(mesh, centres, radii, skin);
+            self.rebuild(mesh, identity, centres, radii, skin);
         }
-        let identity = mesh.pose_is_identity();
         let lists = &self.lists;
         let MeshQueryScratch { candidates, kept, .. } = &mut self.scratch;
         for (k, &local_index) in lists.near.iter().enumerate() {
@@ -176,9 +176,9 @@ impl ChunkBuffers {
         }
     }
 
-    /// New candidate lists for the chunk: per sphere the triangles within `radius + skin`.
-    fn rebuild(&mut self, mesh: &TriMesh, centres: &[Vector3<f64>], radii: &[f64], skin: f64) {
-        let identity = mesh.pose_is_identity();
+    /// New candidate lists for the chunk: per sphere the triangles within `radius + skin`
+    /// (`identity`: the mesh frame is the world frame).
+    fn rebuild(&mut self, mesh: &TriMesh, identity: bool, centres: &[Vector3<f64>], radii: &[f64], skin: f64) {
         let lists = &mut self.lists;
         lists.centre.clear();
         lists.radius.clear();
