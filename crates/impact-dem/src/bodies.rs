@@ -5,7 +5,11 @@
 //! velocity) -> members' and meshes' kinematics before contact detection. Each stage runs
 //! body by body in parallel (members sphere by sphere); every body's arithmetic is the same
 //! as a serial loop's, and the energy terms are summed in body order, so results do not
-//! depend on the thread count.
+//! depend on the thread count. In a step the passes are fused where their data meet (the
+//! advance sets each link's centre and spin; the members are placed inside the spheres'
+//! first half kick, `integrate::kick_drift`; the load sum records each body's kinetic
+//! energy): each parallel pass costs a fork and a join, which on two cores weighed as much
+//! as the short passes themselves.
 
 use nalgebra::{Isometry3, Translation3};
 use rayon::prelude::*;
@@ -104,18 +108,73 @@ pub(crate) struct BodyScratch {
     energy: Vec<BodyEnergy>,
     /// Each body's angular velocity, world frame [rad/s] (its members' spin).
     spin: Vec<Vec3>,
+    /// Each body's kinetic energy, translational and rotational [J], as
+    /// `World::kinetic_energy` takes it, recorded by the load sum of the step's force stage.
+    kinetic: Vec<(f64, f64)>,
+    /// The time step [s] `kinetic` was taken with (`None` before the first load sum).
+    kinetic_dt: Option<f64>,
+}
+
+impl BodyScratch {
+    /// `spheres` (the free spheres' kinetic energy, translational and rotational [J]) plus
+    /// the bodies' added in body order, if the last load sum recorded them with the time step
+    /// `dt` [s].
+    pub fn kinetic(&self, rigid: &[Option<RigidSlot>], dt: f64, spheres: (f64, f64)) -> Option<(f64, f64)> {
+        if self.kinetic_dt.map(f64::to_bits) != Some(dt.to_bits()) || self.kinetic.len() != rigid.len() {
+            return None;
+        }
+        let (mut kt, mut kr) = spheres;
+        for (slot, &(t, r)) in rigid.iter().zip(&self.kinetic) {
+            if slot.is_some() {
+                kt += t;
+                kr += r;
+            }
+        }
+        Some((kt, kr))
+    }
+}
+
+/// A body's kinetic energy (translational, rotational) [J] at the spheres' time level: the
+/// translation brought to the full step, v(t+dt/2) + F(t+dt)/M dt/2 on the free,
+/// unprescribed DOFs; the rotation at the half step.
+pub(crate) fn body_kinetic(b: &RigidBody, dt: f64) -> (f64, f64) {
+    let mut v = b.velocity;
+    if b.prescribed_velocity.is_none() {
+        for k in 0..3 {
+            if b.dof.translation[k] {
+                v[k] += 0.5 * dt * b.force[k] / b.mass();
+            }
+        }
+    }
+    (0.5 * b.mass() * v.norm_squared(), b.kinetic_energy().rotational)
+}
+
+/// The inputs of the load sum that are not the bodies' own.
+pub(crate) struct LoadInputs<'a> {
+    /// The spheres with this step's forces.
+    pub spheres: &'a SphereSet,
+    /// The walls with their recorded loads.
+    pub walls: &'a [Wall],
+    /// Gravity [m/s^2].
+    pub gravity: Vec3,
+    /// The step's time step [s] (for the recorded kinetic energy).
+    pub dt: f64,
 }
 
 /// Body loads from their members' summed loads and riding walls (`RigidSlot::set_loads`),
-/// body by body in parallel; each body sums its members in member order.
+/// body by body in parallel; each body sums its members in member order, and its kinetic
+/// energy at the new loads is recorded (`BodyScratch::kinetic`).
 pub(crate) fn sum_loads(
     links: &mut [BodyLink],
     rigid: &mut [Option<RigidSlot>],
-    s: &SphereSet,
-    walls: &[Wall],
-    gravity: Vec3,
+    input: LoadInputs<'_>,
+    scratch: &mut BodyScratch,
 ) {
-    links.par_iter_mut().zip(rigid.par_iter_mut()).with_min_len(BODY_TASK).for_each(|(b, slot)| {
+    let LoadInputs { spheres: s, walls, gravity, dt } = input;
+    scratch.kinetic.resize(rigid.len(), (0.0, 0.0));
+    scratch.kinetic_dt = Some(dt);
+    let bodies = links.par_iter_mut().zip(rigid.par_iter_mut()).zip(scratch.kinetic.par_iter_mut());
+    bodies.with_min_len(BODY_TASK).for_each(|((b, slot), ke)| {
         let (mut f, mut t) = (Vec3::zeros(), Vec3::zeros());
         for &m in &b.members {
             let m = m as usize;
@@ -126,24 +185,33 @@ pub(crate) fn sum_loads(
         b.torque = t;
         if let Some(slot) = slot {
             slot.set_loads(f, t, gravity, walls);
+            *ke = body_kinetic(&slot.body, dt);
         }
     });
 }
 
-/// Advances every body by `dt` [s] in parallel; returns the step's energy terms, summed in
-/// body order.
+/// Advances every body by `dt` [s] in parallel and takes its new centre and spin for its
+/// members (`MemberPlacer`); returns the step's energy terms, summed in body order. The
+/// riding meshes are placed after it; the members are not (the caller places them).
 pub(crate) fn advance(
+    links: &mut [BodyLink],
     rigid: &mut [Option<RigidSlot>],
-    dt: f64,
-    gravity: Vec3,
+    (dt, gravity): (f64, Vec3),
     scratch: &mut BodyScratch,
+    walls: &mut [Wall],
 ) -> BodyEnergy {
     scratch.energy.resize(rigid.len(), BodyEnergy::default());
-    rigid.par_iter_mut().zip(scratch.energy.par_iter_mut()).with_min_len(BODY_TASK).for_each(|(slot, e)| {
+    scratch.spin.resize(rigid.len(), Vec3::zeros());
+    let out = scratch.energy.par_iter_mut().zip(scratch.spin.par_iter_mut());
+    let bodies = links.par_iter_mut().zip(rigid.par_iter_mut()).zip(out);
+    bodies.with_min_len(BODY_TASK).for_each(|((link, slot), (e, spin))| {
         if let Some(slot) = slot {
             *e = slot.advance(dt, gravity);
+            link.centre = slot.body.position;
+            *spin = slot.body.angular_velocity();
         }
     });
+    sync_riding_meshes(rigid, walls);
     let mut total = BodyEnergy::default();
     for (slot, e) in rigid.iter().zip(&scratch.energy) {
         if slot.is_some() {
@@ -172,7 +240,7 @@ pub(crate) fn place_members(
             }
         },
     );
-    let spin = &scratch.spin;
+    let placer = scratch.placer(rigid);
     let SphereSet { pos, vel, omega, body, member, .. } = s;
     pos.par_iter_mut()
         .zip(vel.par_iter_mut())
@@ -180,16 +248,57 @@ pub(crate) fn place_members(
         .zip(body.par_iter().zip(member.par_iter()))
         .with_min_len(MEMBER_TASK)
         .for_each(|(((p, v), w), (&b, &k))| {
-            if b == NO_BODY {
-                return;
+            if let Some(m) = placer.place(b, k) {
+                (*p, *v, *w) = (m.pos, m.vel, m.spin);
             }
-            let Some(slot) = &rigid[b as usize] else { return };
-            let r = slot.body.orientation * slot.offsets[k as usize];
-            *p = slot.body.position + r;
-            *v = slot.body.velocity + spin[b as usize].cross(&r);
-            *w = spin[b as usize];
         });
+    sync_riding_meshes(rigid, walls);
+}
+
+/// Places the meshes riding on bodies at their bodies' poses.
+fn sync_riding_meshes(rigid: &[Option<RigidSlot>], walls: &mut [Wall]) {
     for slot in rigid.iter().flatten().filter(|slot| !slot.meshes.is_empty()) {
         slot.sync_meshes(walls);
+    }
+}
+
+/// A member sphere's kinematics from its body.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct MemberState {
+    /// Centre [m].
+    pub pos: Vec3,
+    /// Velocity [m/s].
+    pub vel: Vec3,
+    /// Angular velocity [rad/s] (the body's).
+    pub spin: Vec3,
+}
+
+/// Places member spheres at their bodies' state (the bodies' spins as the last advance or
+/// `place_members` took them).
+#[derive(Clone, Copy)]
+pub(crate) struct MemberPlacer<'a> {
+    rigid: &'a [Option<RigidSlot>],
+    spin: &'a [Vec3],
+}
+
+impl BodyScratch {
+    /// The placer of the members of `rigid` (after `advance` or `place_members`).
+    pub fn placer<'a>(&'a self, rigid: &'a [Option<RigidSlot>]) -> MemberPlacer<'a> {
+        MemberPlacer { rigid, spin: &self.spin }
+    }
+}
+
+impl MemberPlacer<'_> {
+    /// Member `k` of body `b`: `x + R r`, `v + w x R r`, spin `w`; `None` for a sphere of
+    /// no body or of a plain link (no dynamics: left where it is).
+    #[inline(always)]
+    pub fn place(&self, b: u32, k: u32) -> Option<MemberState> {
+        if b == NO_BODY {
+            return None;
+        }
+        let slot = self.rigid[b as usize].as_ref()?;
+        let spin = self.spin[b as usize];
+        let r = slot.body.orientation * slot.offsets[k as usize];
+        Some(MemberState { pos: slot.body.position + r, vel: slot.body.velocity + spin.cross(&r), spin })
     }
 }

@@ -6,6 +6,7 @@
 use rayon::prelude::*;
 
 use crate::Vec3;
+use crate::bodies::MemberPlacer;
 use crate::forces::Hot;
 use crate::spheres::{NO_BODY, SphereSet};
 
@@ -60,28 +61,27 @@ fn nonfinite_probe(a: &Vec3, b: &Vec3) -> f64 {
     (a.x * 0.0 + a.y * 0.0) + (a.z * 0.0 + b.x * 0.0) + (b.y * 0.0 + b.z * 0.0)
 }
 
-/// v += dt/2 (F + F_damp)/m ; x += v dt (free spheres only). Writes each sphere's gravity
-/// work m g . dx into `gwork` [J] when it is non-empty. `domain` = (min, max) corners [m].
-/// `damped` = some sphere has local damping (else the damping terms are zero and not read).
-/// Also writes every sphere's hot record (position, radius, velocities) for the force stage.
-pub(crate) fn kick_drift(s: &mut SphereSet, step: DriftStep, gwork: &mut [f64], hot: &mut [Hot]) -> DriftOutcome {
-    let DriftStep { dt, gravity, domain, damped } = step;
-    let out = if damped {
-        kick_drift_blocks::<true>(s, dt, domain, hot)
-    } else {
-        kick_drift_blocks::<false>(s, dt, domain, hot)
-    };
-    if !gwork.is_empty() {
-        let (vel, mass, body) = (&s.vel, &s.mass, &s.body);
-        gwork.par_iter_mut().enumerate().with_min_len(BLOCK).for_each(|(i, g)| {
-            *g = if body[i] == NO_BODY { mass[i] * gravity.dot(&vel[i]) * dt } else { 0.0 };
-        });
+/// v += dt/2 (F + F_damp)/m ; x += v dt (free spheres only); members are placed at their
+/// bodies' new state by `placer` in the same pass. When `step.energy`, writes each sphere's
+/// gravity work m g . dx into `gwork` [J] (zero for members); `gwork` has a slot per sphere
+/// either way.
+/// `domain` = (min, max) corners [m]. `damped` = some sphere has local damping (else the
+/// damping terms are zero and not read). Also writes every sphere's hot record (position,
+/// radius, velocities) for the force stage.
+pub(crate) fn kick_drift(
+    s: &mut SphereSet,
+    step: DriftStep,
+    placer: MemberPlacer<'_>,
+    gwork: &mut [f64],
+    hot: &mut [Hot],
+) -> DriftOutcome {
+    match (step.damped, step.energy) {
+        (true, true) => kick_drift_blocks::<true, true>(s, step, placer, gwork, hot),
+        (true, false) => kick_drift_blocks::<true, false>(s, step, placer, gwork, hot),
+        (false, true) => kick_drift_blocks::<false, true>(s, step, placer, gwork, hot),
+        (false, false) => kick_drift_blocks::<false, false>(s, step, placer, gwork, hot),
     }
-    out
 }
-
-/// Minimum parallel length of the per-sphere energy passes.
-const BLOCK: usize = 2048;
 
 /// Per-step inputs of the drift.
 #[derive(Debug, Clone, Copy)]
@@ -94,16 +94,21 @@ pub(crate) struct DriftStep {
     pub domain: Option<(Vec3, Vec3)>,
     /// Some sphere has local damping.
     pub damped: bool,
+    /// Write each sphere's gravity work (energy tracking).
+    pub energy: bool,
 }
 
-fn kick_drift_blocks<const DAMPED: bool>(
+fn kick_drift_blocks<const DAMPED: bool, const ENERGY: bool>(
     s: &mut SphereSet,
-    dt: f64,
-    domain: Option<(Vec3, Vec3)>,
+    step: DriftStep,
+    placer: MemberPlacer<'_>,
+    gwork: &mut [f64],
     hot: &mut [Hot],
 ) -> DriftOutcome {
+    let DriftStep { dt, gravity, domain, .. } = step;
     let half = 0.5 * dt;
-    let block = block_len(s.len());
+    let n_all = s.len();
+    let block = block_len(n_all);
     let SphereSet {
         pos,
         vel,
@@ -114,20 +119,22 @@ fn kick_drift_blocks<const DAMPED: bool>(
         damp_torque,
         inv_mass,
         inv_inertia,
+        mass,
         body,
+        member,
         pos_at_rebuild,
         radius,
         ..
     } = s;
     let (force, torque, damp_force, damp_torque) = (&*force, &*torque, &*damp_force, &*damp_torque);
     let (inv_mass, inv_inertia, body, pos_at_rebuild) = (&*inv_mass, &*inv_inertia, &*body, &*pos_at_rebuild);
-    let radius = &*radius;
-    pos.par_chunks_mut(block)
-        .zip(vel.par_chunks_mut(block))
-        .zip(omega.par_chunks_mut(block))
+    let (radius, mass, member) = (&*radius, &*mass, &*member);
+    let blocks = pos.par_chunks_mut(block).zip(vel.par_chunks_mut(block)).zip(omega.par_chunks_mut(block));
+    blocks
         .zip(hot.par_chunks_mut(block))
+        .zip(gwork[..n_all].par_chunks_mut(block))
         .enumerate()
-        .map(|(c, (((xs, vs), ws), hs))| {
+        .map(|(c, ((((xs, vs), ws), hs), gs))| {
             crate::stage_timers::block(c == 0, || {
                 let o = c * block;
                 let n = xs.len();
@@ -135,6 +142,7 @@ fn kick_drift_blocks<const DAMPED: bool>(
                 let (f, t) = (&force[o..o + n], &torque[o..o + n]);
                 let (im, ii, bd, x0) =
                     (&inv_mass[o..o + n], &inv_inertia[o..o + n], &body[o..o + n], &pos_at_rebuild[o..o + n]);
+                let (ms, mb) = (&mass[o..o + n], &member[o..o + n]);
                 let (vs, ws, hs) = (&mut vs[..n], &mut ws[..n], &mut hs[..n]);
                 let mut probe = 0.0;
                 let mut mx = [0.0f64; 4];
@@ -150,6 +158,16 @@ fn kick_drift_blocks<const DAMPED: bool>(
                         vs[k] += (f[k] + df) * (half * im[k]);
                         ws[k] += (t[k] + dtq) * (half * ii[k]);
                         *x += vs[k] * dt;
+                        if ENERGY {
+                            gs[k] = ms[k] * gravity.dot(&vs[k]) * dt;
+                        }
+                    } else {
+                        if let Some(m) = placer.place(bd[k], mb[k]) {
+                            (*x, vs[k], ws[k]) = (m.pos, m.vel, m.spin);
+                        }
+                        if ENERGY {
+                            gs[k] = 0.0;
+                        }
                     }
                     hs[k] = Hot::new(*x, radius[o + k], vs[k], ws[k]);
                     // Body members are moved by their body; their displacement still counts.
@@ -185,58 +203,78 @@ fn kick_drift_blocks<const DAMPED: bool>(
 }
 
 /// Local damping from the current (half-step) velocity, then v += dt/2 (F + F_damp)/m.
-/// `alpha` is each sphere's local damping coefficient; when `ldamp` is non-empty it receives
-/// each sphere's energy removed by local damping this step [J]. Returns the first sphere with
-/// a non-finite force or moment (usize::MAX if none).
-pub(crate) fn kick_final(s: &mut SphereSet, dt: f64, alpha: &[f64], any_damping: bool, ldamp: &mut [f64]) -> usize {
-    let bad =
-        if any_damping { kick_final_blocks::<true>(s, dt, alpha) } else { kick_final_blocks::<false>(s, dt, alpha) };
-    if !ldamp.is_empty() {
-        let SphereSet { vel, omega, damp_force, damp_torque, .. } = &*s;
-        ldamp.par_iter_mut().enumerate().with_min_len(BLOCK).for_each(|(i, e)| {
-            *e = -(damp_force[i].dot(&vel[i]) + damp_torque[i].dot(&omega[i])) * dt;
-        });
+/// `alpha` is each sphere's local damping coefficient. When `energy`, `ldamp` (a slot per
+/// sphere either way) receives each sphere's energy removed by local damping this step [J]
+/// in the same pass. Returns the first sphere with a non-finite force or moment (usize::MAX
+/// if none).
+pub(crate) fn kick_final(
+    s: &mut SphereSet,
+    dt: f64,
+    alpha: &[f64],
+    (any_damping, energy): (bool, bool),
+    ldamp: &mut [f64],
+) -> usize {
+    match (any_damping, energy) {
+        (true, true) => kick_final_blocks::<true, true>(s, dt, alpha, ldamp),
+        (true, false) => kick_final_blocks::<true, false>(s, dt, alpha, ldamp),
+        (false, true) => kick_final_blocks::<false, true>(s, dt, alpha, ldamp),
+        (false, false) => kick_final_blocks::<false, false>(s, dt, alpha, ldamp),
     }
-    bad
 }
 
-fn kick_final_blocks<const DAMPED: bool>(s: &mut SphereSet, dt: f64, alpha: &[f64]) -> usize {
+fn kick_final_blocks<const DAMPED: bool, const ENERGY: bool>(
+    s: &mut SphereSet,
+    dt: f64,
+    alpha: &[f64],
+    ldamp: &mut [f64],
+) -> usize {
     let half = 0.5 * dt;
-    let block = block_len(s.len());
+    let n_all = s.len();
+    let block = block_len(n_all);
     let SphereSet { vel, omega, force, torque, damp_force, damp_torque, inv_mass, inv_inertia, body, .. } = s;
     let (force, torque, inv_mass, inv_inertia, body) = (&*force, &*torque, &*inv_mass, &*inv_inertia, &*body);
     vel.par_chunks_mut(block)
         .zip(omega.par_chunks_mut(block))
         .zip(damp_force.par_chunks_mut(block).zip(damp_torque.par_chunks_mut(block)))
+        .zip(ldamp[..n_all].par_chunks_mut(block))
         .enumerate()
-        .map(|(c, ((vs, ws), (dfs, dts)))| {
+        .map(|(c, (((vs, ws), (dfs, dts)), ls))| {
             crate::stage_timers::block(c == 0, || {
                 let o = c * block;
                 let n = vs.len();
                 let (f, t) = (&force[o..o + n], &torque[o..o + n]);
                 let (im, ii, bd) = (&inv_mass[o..o + n], &inv_inertia[o..o + n], &body[o..o + n]);
-                let (ws, dfs, dts) = (&mut ws[..n], &mut dfs[..n], &mut dts[..n]);
+                let (ws, dfs, dts, ls) = (&mut ws[..n], &mut dfs[..n], &mut dts[..n], &mut ls[..n]);
                 let mut probe = 0.0;
                 for k in 0..n {
                     probe += nonfinite_probe(&f[k], &t[k]);
-                    if bd[k] != NO_BODY {
-                        continue;
+                    if bd[k] == NO_BODY {
+                        let (v, w) = (&mut vs[k], &mut ws[k]);
+                        let (df, dtq) = if DAMPED {
+                            let a = alpha[o + k];
+                            let (f, t) = (&f[k], &t[k]);
+                            dfs[k] = Vec3::new(
+                                -a * f.x.abs() * sgn(v.x),
+                                -a * f.y.abs() * sgn(v.y),
+                                -a * f.z.abs() * sgn(v.z),
+                            );
+                            dts[k] = Vec3::new(
+                                -a * t.x.abs() * sgn(w.x),
+                                -a * t.y.abs() * sgn(w.y),
+                                -a * t.z.abs() * sgn(w.z),
+                            );
+                            (dfs[k], dts[k])
+                        } else {
+                            // NOTE: never written without damping, so the stored terms are +0.0.
+                            (Vec3::zeros(), Vec3::zeros())
+                        };
+                        *v += (f[k] + df) * (half * im[k]);
+                        *w += (t[k] + dtq) * (half * ii[k]);
                     }
-                    let (v, w) = (&mut vs[k], &mut ws[k]);
-                    let (df, dtq) = if DAMPED {
-                        let a = alpha[o + k];
-                        let (f, t) = (&f[k], &t[k]);
-                        dfs[k] =
-                            Vec3::new(-a * f.x.abs() * sgn(v.x), -a * f.y.abs() * sgn(v.y), -a * f.z.abs() * sgn(v.z));
-                        dts[k] =
-                            Vec3::new(-a * t.x.abs() * sgn(w.x), -a * t.y.abs() * sgn(w.y), -a * t.z.abs() * sgn(w.z));
-                        (dfs[k], dts[k])
-                    } else {
-                        // NOTE: never written without damping, so the stored terms are +0.0.
-                        (Vec3::zeros(), Vec3::zeros())
-                    };
-                    *v += (f[k] + df) * (half * im[k]);
-                    *w += (t[k] + dtq) * (half * ii[k]);
+                    if ENERGY {
+                        // A member's damping terms are zero (`World::add_body` clears them).
+                        ls[k] = -(dfs[k].dot(&vs[k]) + dts[k].dot(&ws[k])) * dt;
+                    }
                 }
                 if probe.is_nan() {
                     for k in 0..n {

@@ -167,16 +167,7 @@ pub(crate) fn rolling_stage(
     }
     scratch.sums.clear();
     scratch.sums.resize(m.div_ceil(CHUNK), RollingOut::default());
-    for (&p, r) in scratch.touching.iter().zip(&scratch.res) {
-        let p = p as usize;
-        pairs.rolling[p] = r.stored;
-        let Some(o) = &r.out else { continue };
-        scratch.sums[p / CHUNK].add(o);
-        if o.moment != Vec3::zeros() {
-            s.torque[pairs.i[p] as usize] += o.moment;
-            s.torque[pairs.j[p] as usize] -= o.moment;
-        }
-    }
+    scatter(s, pairs, scratch);
     let mut sum = RollingOut::default();
     for part in &scratch.sums {
         sum.add(part);
@@ -207,6 +198,79 @@ pub(crate) fn rolling_stage(
     stats.slip += sum.slip;
     stats.dash += sum.dash;
     stats.strain += sum.strain;
+}
+
+/// Stores the touching pairs' moments, sums their energy terms by chunk and adds their
+/// moments to the spheres' torques, each in pair order. Two halves run at once: one owns the
+/// spheres below the middle sphere and the pairs below the middle chunk, the other the rest;
+/// each walks every touching pair and acts on what it owns, so every sphere's torque and
+/// every chunk's sum take their terms in pair order, as one serial walk would.
+fn scatter(s: &mut SphereSet, pairs: &mut PairStore, scratch: &mut RollingScratch) {
+    let n = s.torque.len();
+    let m = pairs.rolling.len();
+    let (sphere_mid, chunk_mid) = (n / 2, m.div_ceil(CHUNK) / 2);
+    let (t_lo, t_hi) = s.torque.split_at_mut(sphere_mid);
+    let (r_lo, r_hi) = pairs.rolling.split_at_mut((chunk_mid * CHUNK).min(m));
+    let (s_lo, s_hi) = scratch.sums.split_at_mut(chunk_mid);
+    let walk = Walk { touching: &scratch.touching, res: &scratch.res, i: &pairs.i, j: &pairs.j };
+    rayon::join(
+        || walk.run(Owned { torque: t_lo, first_sphere: 0, rolling: r_lo, sums: s_lo, first_chunk: 0 }),
+        || {
+            walk.run(Owned {
+                torque: t_hi,
+                first_sphere: sphere_mid,
+                rolling: r_hi,
+                sums: s_hi,
+                first_chunk: chunk_mid,
+            })
+        },
+    );
+}
+
+/// What one half of the scatter reads.
+#[derive(Clone, Copy)]
+struct Walk<'a> {
+    touching: &'a [u32],
+    res: &'a [PairRolling],
+    i: &'a [u32],
+    j: &'a [u32],
+}
+
+/// What one half of the scatter owns: spheres from `first_sphere`, pairs from chunk
+/// `first_chunk` on.
+struct Owned<'a> {
+    torque: &'a mut [Vec3],
+    first_sphere: usize,
+    rolling: &'a mut [Vec3],
+    sums: &'a mut [RollingOut],
+    first_chunk: usize,
+}
+
+impl Walk<'_> {
+    fn run(&self, own: Owned<'_>) {
+        let Owned { torque, first_sphere, rolling, sums, first_chunk } = own;
+        let first_pair = first_chunk * CHUNK;
+        for (&p, r) in self.touching.iter().zip(self.res) {
+            let p = p as usize;
+            let mine = p >= first_pair && p - first_pair < rolling.len();
+            if mine {
+                rolling[p - first_pair] = r.stored;
+            }
+            let Some(o) = &r.out else { continue };
+            if mine {
+                sums[p / CHUNK - first_chunk].add(o);
+            }
+            if o.moment != Vec3::zeros() {
+                let (i, j) = (self.i[p] as usize, self.j[p] as usize);
+                if let Some(t) = i.checked_sub(first_sphere).and_then(|k| torque.get_mut(k)) {
+                    *t += o.moment;
+                }
+                if let Some(t) = j.checked_sub(first_sphere).and_then(|k| torque.get_mut(k)) {
+                    *t -= o.moment;
+                }
+            }
+        }
+    }
 }
 
 /// Zeroes the moment of every pair not touching this step (a moment goes with its contact).

@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use nalgebra::UnitQuaternion;
 
 use crate::Vec3;
-use crate::bodies::{BodyEnergy, RigidSlot};
+use crate::bodies::{BodyEnergy, LoadInputs, RigidSlot};
 use crate::energy::EnergyLedger;
 use crate::error::{DemError, DemResult};
 use crate::forces::{ForceScratch, ForceStats, StepInputs, Want, compute_forces};
@@ -334,6 +334,9 @@ impl World {
         for (k, &i) in m.iter().enumerate() {
             self.spheres.body[i as usize] = id;
             self.spheres.member[i as usize] = k as u32;
+            // A member is not damped on its own: no stale term of its free past stays.
+            self.spheres.damp_force[i as usize] = Vec3::zeros();
+            self.spheres.damp_torque[i as usize] = Vec3::zeros();
         }
         self.bodies.push(BodyLink { centre, members: m, force: Vec3::zeros(), torque: Vec3::zeros() });
         self.rigid.push(None);
@@ -624,10 +627,10 @@ impl World {
             self.resolve_laws()?;
             self.rebuild();
             let n = self.spheres.len();
-            if self.settings.track_energy {
-                self.scratch_g.resize(n, 0.0);
-                self.scratch_l.resize(n, 0.0);
-            }
+            // A slot per sphere whether or not energy is tracked: the kicks write them in
+            // their own passes when it is.
+            self.scratch_g.resize(n, 0.0);
+            self.scratch_l.resize(n, 0.0);
             self.wall_force_prev.resize(self.walls.len(), Vec3::zeros());
             let skin = self.skin();
             for m in &mut self.mesh_walls {
@@ -695,7 +698,8 @@ impl World {
     }
 
     fn accumulate_body_loads(&mut self) {
-        crate::bodies::sum_loads(&mut self.bodies, &mut self.rigid, &self.spheres, &self.walls, self.gravity);
+        let input = LoadInputs { spheres: &self.spheres, walls: &self.walls, gravity: self.gravity, dt: self.dt };
+        crate::bodies::sum_loads(&mut self.bodies, &mut self.rigid, input, &mut self.body_scratch);
     }
 
     /// Sphere-mesh contacts, added after the plane/cylinder wall stage.
@@ -732,11 +736,11 @@ impl World {
         crate::bodies::place_members(&mut self.bodies, &self.rigid, &mut self.spheres, &mut self.walls, scratch);
     }
 
-    /// Advances every rigid body by `dt` with the loads of the last force stage, then moves
-    /// its members and meshes (before contact detection).
+    /// Advances every rigid body by `dt` with the loads of the last force stage and moves its
+    /// meshes (before contact detection); its members follow in `kick_and_drift`.
     fn advance_bodies(&mut self, dt: f64) {
-        self.body_energy = crate::bodies::advance(&mut self.rigid, dt, self.gravity, &mut self.body_scratch);
-        self.sync_bodies();
+        let (links, rigid, walls) = (&mut self.bodies, &mut self.rigid, &mut self.walls);
+        self.body_energy = crate::bodies::advance(links, rigid, (dt, self.gravity), &mut self.body_scratch, walls);
     }
 
     /// Advances the world by one time step.
@@ -745,7 +749,7 @@ impl World {
         self.begin_step()?; // dt set, forces of the start state known, ledger started
         let dt = self.dt;
         self.advance_bodies(dt); // rigid bodies move first: their members are then placed
-        let drift = self.kick_and_drift(dt); // half kick with last step's forces, then move
+        let drift = self.kick_and_drift(dt); // half kick with last step's forces, then move (members placed)
         crate::stage_timers::stage(0);
         let wall_moved = self.move_walls(dt); // walls at the same time level as the spheres
         self.time += dt;
@@ -797,12 +801,15 @@ impl World {
         Ok(())
     }
 
-    /// First half kick and drift of the free spheres (gravity work tallied when tracking).
+    /// First half kick and drift of the free spheres, and the members placed at their
+    /// bodies' new state (gravity work tallied when tracking).
     fn kick_and_drift(&mut self, dt: f64) -> DriftOutcome {
-        let gw: &mut [f64] = if self.settings.track_energy { &mut self.scratch_g } else { &mut [] };
-        let step = DriftStep { dt, gravity: self.gravity, domain: self.settings.domain, damped: self.any_damping };
+        let energy = self.settings.track_energy;
+        let step =
+            DriftStep { dt, gravity: self.gravity, domain: self.settings.domain, damped: self.any_damping, energy };
         let hot = self.scratch_parts.hot_for_drift(self.spheres.len());
-        kick_drift(&mut self.spheres, step, gw, hot)
+        let placer = self.body_scratch.placer(&self.rigid);
+        kick_drift(&mut self.spheres, step, placer, &mut self.scratch_g, hot)
     }
 
     /// Moves walls with their prescribed velocity; returns the largest displacement of a
@@ -842,8 +849,8 @@ impl World {
 
     /// Second half kick with local damping; a non-finite force stops the run naming the sphere.
     fn final_kick(&mut self, dt: f64) -> DemResult<()> {
-        let ld: &mut [f64] = if self.settings.track_energy { &mut self.scratch_l } else { &mut [] };
-        let bad = kick_final(&mut self.spheres, dt, &self.alpha, self.any_damping, ld);
+        let flags = (self.any_damping, self.settings.track_energy);
+        let bad = kick_final(&mut self.spheres, dt, &self.alpha, flags, &mut self.scratch_l);
         if bad != usize::MAX {
             return Err(DemError::NonFinite { what: "force", sphere: bad, step: self.step_count });
         }
@@ -898,12 +905,18 @@ impl World {
     }
 
     fn account_energy(&mut self) {
-        let (kt, kr) = self.kinetic_energy();
+        // The bodies' part as the step's load sum recorded it (the same terms in the same
+        // order as `kinetic_energy`, which it falls back to).
+        let recorded = self.body_scratch.kinetic(&self.rigid, self.dt, kinetic(&self.spheres));
+        let (kt, kr) = recorded.unwrap_or_else(|| self.kinetic_energy());
         let bond = if self.bonded.set.is_empty() { 0.0 } else { self.bond_energy() };
         self.energy.bond = bond;
         let e = &mut self.energy;
-        e.work_gravity += self.scratch_g.iter().sum::<f64>() + self.body_energy.gravity_work;
-        e.local_damping += self.scratch_l.iter().sum::<f64>() + self.body_energy.damping;
+        // Members' terms are zero (an exact no-op in the sums), so only free spheres are added.
+        let body = &self.spheres.body;
+        let free_sum = |v: &[f64]| v.iter().zip(body).filter(|&(_, &b)| b == NO_BODY).map(|(x, _)| *x).sum::<f64>();
+        e.work_gravity += free_sum(&self.scratch_g) + self.body_energy.gravity_work;
+        e.local_damping += free_sum(&self.scratch_l) + self.body_energy.damping;
         for (prev, w) in self.wall_force_prev.iter_mut().zip(&self.walls) {
             // Force on the spheres is minus the wall's; trapezoidal over the wall's move.
             e.work_walls -= 0.5 * (*prev + w.force).dot(&w.velocity) * self.dt;
@@ -1040,19 +1053,9 @@ impl World {
     pub fn kinetic_energy(&self) -> (f64, f64) {
         let (mut kt, mut kr) = kinetic(&self.spheres);
         for slot in self.rigid.iter().flatten() {
-            let b = &slot.body;
-            // Translation brought to the full step (the spheres' time level): v(t+dt/2) +
-            // F(t+dt)/M dt/2 on the free, unprescribed DOFs; rotation at the half step.
-            let mut v = b.velocity;
-            if b.prescribed_velocity.is_none() {
-                for k in 0..3 {
-                    if b.dof.translation[k] {
-                        v[k] += 0.5 * self.dt * b.force[k] / b.mass();
-                    }
-                }
-            }
-            kt += 0.5 * b.mass() * v.norm_squared();
-            kr += b.kinetic_energy().rotational;
+            let (t, r) = crate::bodies::body_kinetic(&slot.body, self.dt);
+            kt += t;
+            kr += r;
         }
         (kt, kr)
     }
