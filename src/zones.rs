@@ -20,6 +20,11 @@
 //! 4. the DEM steps from t to t + dt: its contacts see the surface at t + dt, the same time
 //!    level as the spheres, and their forces become step 1 of the next exchange.
 //!
+//! Steps 2 and 3 run inside step 4 (`World::step_with`): the continuum advances at once with
+//! the grains' move, which touches neither it nor the coupled walls, and the facets are
+//! placed after the move, before the contact search. The numbers are those of 1-4 in turn;
+//! on two cores the continuum's short passes then fill the grains' passes' idle time.
+//!
 //! With `zone couple every k` (k > 1) the exchange happens once per k DEM steps (a window):
 //! step 1 applies the mean vertex force of the previous window's steps (every contact impulse
 //! reaches the gridpoints, one window late), step 2 advances the continuum across the window,
@@ -332,24 +337,15 @@ impl Zones {
     /// Advances the zone model and the membrane to simulated time `time` [s] (see the module
     /// doc for the rule). Nothing happens for a part already at or past `time`.
     pub fn advance_to(&mut self, time: f64) -> Result<(), RuntimeError> {
-        if let Some(b) = &mut self.body {
-            let dt = time - b.model.time();
-            if dt > 0.0 {
-                for (set, &p) in &b.pressures {
-                    b.model.apply_pressure(set, p).map_err(zone_error)?;
-                }
-                // One step when it fits (round-off in `time` must not force two half steps).
-                b.model.advance_fitted(dt).map_err(zone_error)?;
-            }
-        }
-        if let Some(m) = &mut self.membrane {
-            let dt = time - m.membrane.time();
-            if dt > 0.0 {
-                m.membrane.set_pressure(m.pressure);
-                m.membrane.advance_fitted(dt).map_err(zone_error)?;
-            }
-        }
-        Ok(())
+        // NOTE: the zone model and the membrane share nothing between exchanges, so they
+        // advance at once (each one's passes are parallel too): on two cores each fills the
+        // other's serial stretches. Same results as one after the other; the zones' error first.
+        let (zones, membrane) = rayon::join(
+            || advance_zone_body(self.body.as_mut(), time),
+            || advance_membrane(self.membrane.as_mut(), time),
+        );
+        zones.map_err(zone_error)?;
+        membrane.map_err(zone_error)
     }
 
     /// The continuum's stable step [s]: the smaller of the zone model's and the membrane's
@@ -464,12 +460,9 @@ impl Zones {
         Ok(())
     }
 
-    /// Opens an exchange window of `k` DEM steps of `dt` [s] (module doc, steps 1-2): the
-    /// mean vertex force of the last window (at the first, the start state's) acts on the
-    /// gridpoints while the continuum advances across the window; each wall then knows where
-    /// its vertices go and how fast.
-    fn open_window(&mut self, world: &World, dt: f64) -> Result<(), RuntimeError> {
-        let k = self.exchange_every();
+    /// Step 1 of an exchange window of `k` DEM steps (module doc): the mean vertex force of
+    /// the last window (at the first, the start state's) on the coupled gridpoints.
+    fn apply_window_forces(&mut self, world: &World) -> Result<(), RuntimeError> {
         let Zones { body, membrane, couplings, .. } = self;
         for c in couplings.iter_mut() {
             if c.summed == 0 {
@@ -499,7 +492,14 @@ impl Zones {
                 }
             }
         }
-        let start = world.time();
+        Ok(())
+    }
+
+    /// Step 2 of an exchange: the continuum advances across the window of DEM steps of `dt`
+    /// [s] that starts at `start` [s]; each coupled wall then knows where its vertices go and
+    /// how fast.
+    fn advance_window(&mut self, start: f64, dt: f64) -> Result<(), RuntimeError> {
+        let k = self.exchange_every();
         let w = k as f64 * dt;
         self.advance_to(start + w)?;
         let Zones { body, membrane, couplings, .. } = self;
@@ -518,9 +518,9 @@ impl Zones {
     /// Step 3 of [`coupled_step`]: the walls' vertices go where the continuum's trajectory is
     /// at the end of the coming DEM step `dt` [s] (straight across the window, as its central
     /// difference moves them; at the window's last step exactly onto the gridpoints).
-    fn move_coupled_walls(&mut self, world: &mut World, dt: f64) -> Result<(), RuntimeError> {
+    fn move_coupled_walls(&mut self, world: &mut World, next: f64) -> Result<(), RuntimeError> {
         let last = self.window.left <= 1;
-        let s = world.time() + dt - self.window.start;
+        let s = next - self.window.start;
         let Zones { body, membrane, couplings, .. } = self;
         for c in couplings.iter_mut() {
             if last {
@@ -662,6 +662,31 @@ pub fn zone_error(e: ContinuumError) -> RuntimeError {
 }
 
 /// Current positions of the gridpoints a coupling follows [m].
+/// The zone model (if any) advanced to `time` [s] under its standing pressures.
+fn advance_zone_body(body: Option<&mut ZoneBody>, time: f64) -> Result<(), ContinuumError> {
+    let Some(b) = body else { return Ok(()) };
+    let dt = time - b.model.time();
+    if dt > 0.0 {
+        for (set, &p) in &b.pressures {
+            b.model.apply_pressure(set, p)?;
+        }
+        // One step when it fits (round-off in `time` must not force two half steps).
+        b.model.advance_fitted(dt)?;
+    }
+    Ok(())
+}
+
+/// The membrane (if any) advanced to `time` [s] under its pressure.
+fn advance_membrane(membrane: Option<&mut MembraneBody>, time: f64) -> Result<(), ContinuumError> {
+    let Some(m) = membrane else { return Ok(()) };
+    let dt = time - m.membrane.time();
+    if dt > 0.0 {
+        m.membrane.set_pressure(m.pressure);
+        m.membrane.advance_fitted(dt)?;
+    }
+    Ok(())
+}
+
 fn surface_positions<'a>(
     c: &Coupling,
     body: &'a Option<ZoneBody>,
@@ -675,15 +700,43 @@ fn surface_positions<'a>(
 
 /// One coupled DEM step of the world and the continuum (order and time levels in the module
 /// doc; with `exchange_every` k > 1 the continuum advances once per k of these).
+///
+/// Steps 2 and 3 run inside the DEM step ([`World::step_with`]): the continuum advances at
+/// once with the grains' move (which neither reads nor writes the continuum or the coupled
+/// walls), and the facets are placed before the contact search. The numbers are those of the
+/// four steps one after the other.
 pub fn coupled_step(world: &mut World, zones: &mut Zones) -> Result<(), RuntimeError> {
     world.prime_forces().map_err(crate::commands::engine_error)?; // start forces before step 1
-    let dt = world.dt();
-    if zones.window.left == 0 {
-        zones.open_window(world, dt)?; // 1-2. mean forces on the gridpoints, continuum across
+    let (t, dt) = (world.time(), world.dt());
+    let open = zones.window.left == 0;
+    if open {
+        zones.apply_window_forces(world)?; // 1. mean forces on the gridpoints
     }
-    zones.move_coupled_walls(world, dt)?; // 3. facets at t + dt
-    world.step().map_err(crate::commands::engine_error)?; // 4. DEM t -> t + dt, new forces
+    let mut partner = CoupledPartner { zones: &mut *zones, open, start: t, dt };
+    // 2. continuum across (beside the grains' move); 3. facets at t + dt; 4. DEM t -> t + dt
+    world.step_with(&mut partner).map_err(crate::commands::engine_error)??;
     zones.close_step(world) // work of the step across the interface, forces summed
+}
+
+/// Steps 2 and 3 of [`coupled_step`] as the DEM step's partner.
+struct CoupledPartner<'a> {
+    zones: &'a mut Zones,
+    /// An exchange opens a window at this step (step 2 runs).
+    open: bool,
+    /// The step's start time [s].
+    start: f64,
+    /// The step [s].
+    dt: f64,
+}
+
+impl impact_dem::StepPartner for CoupledPartner<'_> {
+    type Error = RuntimeError;
+    fn alongside(&mut self) -> Result<(), RuntimeError> {
+        if self.open { self.zones.advance_window(self.start, self.dt) } else { Ok(()) }
+    }
+    fn between(&mut self, world: &mut World) -> Result<(), RuntimeError> {
+        self.zones.move_coupled_walls(world, self.start + self.dt)
+    }
 }
 
 /// Session-wide energy balance over the DEM and the continuum [J]: (supplied, accounted).

@@ -286,20 +286,20 @@ impl Membrane {
         let c = self.material.wave_speed();
         // Recomputed every step (the membrane deforms); a minimum is the same in any order,
         // so the triangles are taken in parallel.
-        let dt = self
+        let pos = &self.grid.position;
+        let min = self
             .triangles
             .par_iter()
             .with_min_len(TRIANGLE_TASK)
-            .map(|tri| {
-                let x = tri.map(|n| self.grid.position[n as usize]);
-                let a2 = (x[1] - x[0]).cross(&(x[2] - x[0])).norm();
-                let emax =
-                    [(x[1] - x[0]).norm(), (x[2] - x[1]).norm(), (x[0] - x[2]).norm()].into_iter().fold(0.0, f64::max);
-                a2 / emax / c
-            })
+            .map(|tri| triangle_step(&tri.map(|n| pos[n as usize]), c))
             .reduce(|| f64::INFINITY, f64::min);
+        self.stable_from_min(min)
+    }
+
+    /// The stable step [s] from the smallest triangle step (altitude over wave speed) [s].
+    fn stable_from_min(&self, min: f64) -> f64 {
         // Local damping: see ContinuumModel::stable_time_step.
-        dt * self.settings.safety / (1.0 + self.settings.local_damping).sqrt()
+        min * self.settings.safety / (1.0 + self.settings.local_damping).sqrt()
     }
 
     /// One explicit step of `dt` [s]; applied (coupling) forces are cleared afterwards.
@@ -317,7 +317,22 @@ impl Membrane {
     /// equal sub-steps as [`Self::advance`]; the stable step is computed once. Returns the
     /// number of steps.
     pub fn advance_fitted(&mut self, dt: f64) -> ContinuumResult<usize> {
-        stepping::advance_fitted(self, dt)
+        // NOTE: the stable step is taken in the first step's triangle pass, over the same
+        // positions, so the step costs one parallel pass less (the same numbers as
+        // `stepping::advance_fitted`: the triangle forces do not depend on the step).
+        let stable = self.compute_triangle_forces();
+        if !(dt > 0.0) {
+            return Err(ContinuumError::UnstableStep { dt, stable });
+        }
+        let (n, h) = stepping::fitted_split(dt, stable);
+        for k in 0..n {
+            if k > 0 {
+                self.compute_triangle_forces();
+            }
+            self.finish_step(h)?;
+        }
+        self.clear_applied_forces();
+        Ok(n)
     }
 
     fn clear_applied_forces(&mut self) {
@@ -328,6 +343,11 @@ impl Membrane {
 
     fn step_unchecked_impl(&mut self, dt: f64) -> ContinuumResult<()> {
         self.compute_triangle_forces();
+        self.finish_step(dt)
+    }
+
+    /// The step of `dt` [s] after the triangle forces of the current positions.
+    fn finish_step(&mut self, dt: f64) -> ContinuumResult<()> {
         self.gather_forces();
         self.apply_pressure_forces();
         let e = self.grid.integrate(dt, self.settings.gravity);
@@ -353,12 +373,16 @@ impl Membrane {
         Ok(())
     }
 
-    fn compute_triangle_forces(&mut self) {
+    /// Each triangle's nodal forces and strain energy at the current positions; returns the
+    /// stable step there [s] (`stable_time_step`).
+    fn compute_triangle_forces(&mut self) -> f64 {
         let pos = &self.grid.position;
         let tris = &self.triangles;
         let refs = &self.reference;
         let mat = self.material;
-        self.tri_force.par_iter_mut().zip(self.tri_energy.par_iter_mut()).enumerate().for_each(|(t, (f, e))| {
+        let c = mat.wave_speed();
+        let tri_out = self.tri_force.par_iter_mut().zip(self.tri_energy.par_iter_mut());
+        let min = tri_out.enumerate().map(|(t, (f, e))| {
             let x = tris[t].map(|n| pos[n as usize]);
             let r = &refs[t];
             let fm = deformation_gradient(&x, r);
@@ -369,7 +393,11 @@ impl Membrane {
                 f[a] = -(fs * r.grad[a]) * k;
             }
             *e = 0.5 * (s[(0, 0)] * strain[(0, 0)] + s[(1, 1)] * strain[(1, 1)] + 2.0 * s[(0, 1)] * strain[(0, 1)]) * k;
+            triangle_step(&x, c)
         });
+        // A minimum is the same in any order.
+        let min = min.reduce(|| f64::INFINITY, f64::min);
+        self.stable_from_min(min)
     }
 
     fn gather_forces(&mut self) {
@@ -489,6 +517,14 @@ impl CouplingSurface for Membrane {
         self.external[node] += force;
         Ok(())
     }
+}
+
+/// A triangle's step bound [s]: its smallest altitude (twice the area over the longest edge)
+/// over the wave speed `c` [m/s]; `x` its corners [m].
+fn triangle_step(x: &[Vec3; 3], c: f64) -> f64 {
+    let a2 = (x[1] - x[0]).cross(&(x[2] - x[0])).norm();
+    let emax = [(x[1] - x[0]).norm(), (x[2] - x[1]).norm(), (x[0] - x[2]).norm()].into_iter().fold(0.0, f64::max);
+    a2 / emax / c
 }
 
 impl stepping::ExplicitSolver for Membrane {

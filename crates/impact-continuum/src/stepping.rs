@@ -41,6 +41,13 @@ pub(crate) fn advance_substeps<S: ExplicitSolver>(s: &mut S, dt: f64) -> Continu
     Ok(n)
 }
 
+/// The steps and their length [s] that cover `dt` [s] at the stable step `stable` [s]: one
+/// when `dt` fits (within 1e-9 relative), else the fewest equal ones that fit.
+pub(crate) fn fitted_split(dt: f64, stable: f64) -> (usize, f64) {
+    let n = if dt <= stable * (1.0 + 1e-9) { 1 } else { (dt / stable).ceil().max(1.0) as usize };
+    (n, if n == 1 { dt } else { dt / n as f64 })
+}
+
 /// Advances by `dt` [s]: one step when `dt` fits the stable step (within 1e-9 relative, so
 /// round-off in a caller's clock never forces two half steps), else equal sub-steps as
 /// [`advance_substeps`]; the stable step is computed once (on a large-strain solver it is a
@@ -50,8 +57,7 @@ pub(crate) fn advance_fitted<S: ExplicitSolver>(s: &mut S, dt: f64) -> Continuum
     if !(dt > 0.0) {
         return Err(ContinuumError::UnstableStep { dt, stable });
     }
-    let n = if dt <= stable * (1.0 + 1e-9) { 1 } else { (dt / stable).ceil().max(1.0) as usize };
-    let h = if n == 1 { dt } else { dt / n as f64 };
+    let (n, h) = fitted_split(dt, stable);
     for _ in 0..n {
         s.step_unchecked(h)?;
     }

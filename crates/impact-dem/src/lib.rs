@@ -61,4 +61,4 @@ pub use error::{DemError, DemResult};
 pub use material::{Material, MaterialId, ModelKind, PairLaw, RollingLaw};
 pub use spheres::BodyId;
 pub use walls::{Wall, WallId, WallShape};
-pub use world::{BodyLink, BondParamsId, NO_GRAIN, PairContactForce, Settings, SolveOutcome, World};
+pub use world::{BodyLink, BondParamsId, NO_GRAIN, PairContactForce, Settings, SolveOutcome, StepPartner, World};

@@ -85,6 +85,31 @@ pub struct BodyLink {
     pub torque: Vec3,
 }
 
+/// Work that runs beside a DEM step ([`World::step_with`]): a coupled continuum advancing
+/// under the last force stage's wall loads while the spheres move, then placing the coupled
+/// walls before the contacts are found.
+pub trait StepPartner: Send {
+    /// The partner's error.
+    type Error: Send;
+    /// Runs at once with the bodies' and spheres' move (it cannot see the world).
+    fn alongside(&mut self) -> Result<(), Self::Error>;
+    /// Runs after the move and before the contact search, with the world.
+    fn between(&mut self, world: &mut World) -> Result<(), Self::Error>;
+}
+
+/// No partner (`World::step`).
+struct NoPartner;
+
+impl StepPartner for NoPartner {
+    type Error = std::convert::Infallible;
+    fn alongside(&mut self) -> Result<(), Self::Error> {
+        Ok(())
+    }
+    fn between(&mut self, _: &mut World) -> Result<(), Self::Error> {
+        Ok(())
+    }
+}
+
 /// The DEM world. All quantities in SI units.
 #[derive(Debug, Clone, Default)]
 pub struct World {
@@ -745,16 +770,50 @@ impl World {
 
     /// Advances the world by one time step.
     pub fn step(&mut self) -> DemResult<()> {
+        self.step_inner(None::<&mut NoPartner>).map(|_| ())
+    }
+
+    /// Advances the world by one time step with a partner (the coupled continuum): its
+    /// `alongside` runs at once with the bodies' and spheres' move, its `between` after it,
+    /// with the world, before the contacts are found. Scene changes since the last step
+    /// (lists to rebuild) run both before the step instead, so the rebuild sees what
+    /// `between` sets. The partner's error comes inside the world's result.
+    pub fn step_with<P: StepPartner>(&mut self, partner: &mut P) -> DemResult<Result<(), P::Error>> {
+        self.step_inner(Some(partner))
+    }
+
+    fn step_inner<P: StepPartner>(&mut self, mut partner: Option<&mut P>) -> DemResult<Result<(), P::Error>> {
         crate::stage_timers::step_begin();
+        if self.dirty
+            && let Some(p) = partner.take()
+        {
+            let side = p.alongside().and_then(|()| p.between(self));
+            if side.is_err() {
+                return Ok(side);
+            }
+        }
         self.begin_step()?; // dt set, forces of the start state known, ledger started
         let dt = self.dt;
-        self.advance_bodies(dt); // rigid bodies move first: their members are then placed
-        let drift = self.kick_and_drift(dt); // half kick with last step's forces, then move (members placed)
+        // Rigid bodies move first: their members are then placed in the half kick with last
+        // step's forces and the drift; the partner's own work runs beside them.
+        let (drift, side) = match partner.as_deref_mut() {
+            None => (self.advance_and_drift(dt), Ok(())),
+            Some(p) => rayon::join(|| self.advance_and_drift(dt), || p.alongside()),
+        };
+        if side.is_err() {
+            return Ok(side);
+        }
         crate::stage_timers::stage(0);
         let wall_moved = self.move_walls(dt); // walls at the same time level as the spheres
         self.time += dt;
         self.step_count += 1;
         self.check_drift(&drift)?; // stop before bad positions reach the contact search
+        if let Some(p) = partner {
+            let side = p.between(self); // e.g. coupled walls placed at t + dt
+            if side.is_err() {
+                return Ok(side);
+            }
+        }
         let next_dt = self.refresh_neighbours(drift.max_disp2.sqrt(), wall_moved)?; // Verlet list, step check
         self.force_stage(dt)?; // contacts, walls, meshes: fixed-order reductions
         self.bond_stage(dt)?; // bonded pairs (left out of the pair list): bond + linear part, breaks
@@ -769,7 +828,14 @@ impl World {
         if let Some(d) = next_dt {
             self.dt = d;
         }
-        Ok(())
+        Ok(Ok(()))
+    }
+
+    /// The bodies advanced, then the free spheres' half kick and drift with the members
+    /// placed.
+    fn advance_and_drift(&mut self, dt: f64) -> DriftOutcome {
+        self.advance_bodies(dt);
+        self.kick_and_drift(dt)
     }
 
     /// Computes the current state's forces now if no step has yet (the first step would), so
