@@ -775,16 +775,19 @@ impl World {
 
     /// Advances the world by one time step with a partner (the coupled continuum): its
     /// `alongside` runs at once with the bodies' and spheres' move, its `between` after it,
-    /// with the world, before the contacts are found. Scene changes since the last step
-    /// (lists to rebuild) run both before the step instead, so the rebuild sees what
-    /// `between` sets. The partner's error comes inside the world's result.
+    /// with the world, before the contacts are found. The numbers are those of the partner's
+    /// two parts and then `step` in turn: a step that must first rebuild its lists (a scene
+    /// change) or compute its start forces (the first step) runs both parts before it. The
+    /// partner's error comes inside the world's result.
     pub fn step_with<P: StepPartner>(&mut self, partner: &mut P) -> DemResult<Result<(), P::Error>> {
         self.step_inner(Some(partner))
     }
 
     fn step_inner<P: StepPartner>(&mut self, mut partner: Option<&mut P>) -> DemResult<Result<(), P::Error>> {
         crate::stage_timers::step_begin();
-        if self.dirty
+        // A step that must rebuild its lists or find its start forces first runs the partner
+        // before it, so that both see what `between` sets, as in turn.
+        if (self.dirty || !self.forces_valid)
             && let Some(p) = partner.take()
         {
             let side = p.alongside().and_then(|()| p.between(self));

@@ -275,3 +275,85 @@ fn misuse_of_a_deformable_wall_is_an_error() {
     add_floor(&mut w, m);
     assert!(w.wall_vertex_forces(WallId(1)).is_err(), "a plane is not deformable");
 }
+
+/// The growing bump as a `StepPartner` (the coupled continuum's way, `World::step_with`):
+/// its vertices placed in `between`, after the spheres' move, give every sphere's state and
+/// the ledger bit for bit as placing them before `World::step`; `alongside` runs once a
+/// step, and a partner's error comes back inside the world's result.
+#[test]
+fn a_step_partner_gives_the_numbers_of_the_steps_in_turn() {
+    struct Bump {
+        v0: Vec<Vec3>,
+        x: Vec<Vec3>,
+        vel: Vec<Vec3>,
+        wall: WallId,
+        k: usize,
+        dt: f64,
+        alongside: usize,
+        fail_at: Option<usize>,
+    }
+    impl Bump {
+        /// The vertices of step k (amplitude up to 0.02 m over 1000 steps).
+        fn place(&mut self) {
+            let s = ((self.k + 1) as f64 / 1000.0).min(1.0);
+            let a = 0.02 * s * s * (3.0 - 2.0 * s);
+            for (q, (p0, u)) in self.x.iter_mut().zip(self.v0.iter().zip(self.vel.iter_mut())) {
+                let z = a * (-((p0.x - 0.15).powi(2) + (p0.y - 0.15).powi(2)) / 0.006).exp();
+                *u = Vec3::new(0.0, 0.0, (z - q.z) / self.dt);
+                q.z = z;
+            }
+        }
+    }
+    impl impact_dem::StepPartner for Bump {
+        type Error = String;
+        fn alongside(&mut self) -> Result<(), String> {
+            self.alongside += 1;
+            if self.fail_at == Some(self.k) { Err(format!("failed at step {}", self.k)) } else { Ok(()) }
+        }
+        fn between(&mut self, w: &mut World) -> Result<(), String> {
+            self.place();
+            w.set_wall_vertices(self.wall, &self.x, &self.vel).map_err(|e| e.to_string())?;
+            self.k += 1;
+            Ok(())
+        }
+    }
+    let build = || {
+        let (mut w, m) = world_one_material(material(), ModelKind::Linear);
+        w.set_gravity(Vec3::new(0.0, 0.0, -9.81));
+        let (v0, t) = sheet(10, 0.03, |_, _| 0.0);
+        let wall = w.add_deformable_wall(v0.clone(), t, m).unwrap();
+        let r = 0.012;
+        for j in 0..4 {
+            for i in 0..4 {
+                w.add_sphere(Vec3::new(0.08 + 0.045 * i as f64, 0.08 + 0.045 * j as f64, r), r, m).unwrap();
+            }
+        }
+        w.set_timestep(2e-5).unwrap();
+        let n = v0.len();
+        let bump =
+            Bump { x: v0.clone(), v0, vel: vec![Vec3::zeros(); n], wall, k: 0, dt: 2e-5, alongside: 0, fail_at: None };
+        (w, bump)
+    };
+    let bits = |w: &World| -> Vec<u64> {
+        let state = w.positions().iter().chain(w.velocities());
+        let mut v: Vec<u64> = state.flat_map(|p| p.iter().map(|c| c.to_bits())).collect();
+        let e = w.energy();
+        v.extend([e.work_deformable_walls, e.work_gravity, e.kinetic(), e.strain, e.dashpot].map(f64::to_bits));
+        v
+    };
+    let (mut a, mut pa) = build();
+    let (mut b, mut pb) = build();
+    for k in 0..1500 {
+        pa.place();
+        a.set_wall_vertices(pa.wall, &pa.x, &pa.vel).unwrap();
+        pa.k += 1;
+        a.step().unwrap();
+        b.step_with(&mut pb).unwrap().unwrap();
+        assert!(bits(&a) == bits(&b), "the partner's order changed a number at step {k}");
+    }
+    assert_eq!(pb.alongside, 1500);
+    assert!(a.energy().work_deformable_walls > 1e-4, "the bump lifted the spheres: {:?}", a.energy());
+    pb.fail_at = Some(pb.k);
+    let r = b.step_with(&mut pb).expect("the world's own step is fine");
+    assert_eq!(r, Err("failed at step 1500".to_string()));
+}
