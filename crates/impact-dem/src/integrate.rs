@@ -62,10 +62,10 @@ fn nonfinite_probe(a: &Vec3, b: &Vec3) -> f64 {
 }
 
 /// v += dt/2 (F + F_damp)/m ; x += v dt (free spheres only); members are placed at their
-/// bodies' new state by `placer` in the same pass. When `step.energy`, writes each sphere's
-/// gravity work m g . dx into `gwork` [J] (zero for members); `gwork` has a slot per sphere
-/// either way.
-/// `domain` = (min, max) corners [m]. `damped` = some sphere has local damping (else the
+/// bodies' new state by `placer` in the same pass. When `step.energy`, writes each free
+/// sphere's gravity work m g . dx into `gwork` [J] (a slot per sphere either way; members'
+/// slots are not written: the ledger adds free spheres' terms only). `domain` = (min, max)
+/// corners [m]. `damped` = some sphere has local damping (else the
 /// damping terms are zero and not read). Also writes every sphere's hot record (position,
 /// radius, velocities) for the force stage.
 pub(crate) fn kick_drift(
@@ -161,13 +161,8 @@ fn kick_drift_blocks<const DAMPED: bool, const ENERGY: bool>(
                         if ENERGY {
                             gs[k] = ms[k] * gravity.dot(&vs[k]) * dt;
                         }
-                    } else {
-                        if let Some(m) = placer.place(bd[k], mb[k]) {
-                            (*x, vs[k], ws[k]) = (m.pos, m.vel, m.spin);
-                        }
-                        if ENERGY {
-                            gs[k] = 0.0;
-                        }
+                    } else if let Some(m) = placer.place(bd[k], mb[k]) {
+                        (*x, vs[k], ws[k]) = (m.pos, m.vel, m.spin);
                     }
                     hs[k] = Hot::new(*x, radius[o + k], vs[k], ws[k]);
                     // Body members are moved by their body; their displacement still counts.
@@ -204,8 +199,8 @@ fn kick_drift_blocks<const DAMPED: bool, const ENERGY: bool>(
 
 /// Local damping from the current (half-step) velocity, then v += dt/2 (F + F_damp)/m.
 /// `alpha` is each sphere's local damping coefficient. When `energy`, `ldamp` (a slot per
-/// sphere either way) receives each sphere's energy removed by local damping this step [J]
-/// in the same pass. Returns the first sphere with a non-finite force or moment (usize::MAX
+/// sphere either way) receives each free sphere's energy removed by local damping this step
+/// [J] in the same pass (members' slots are not written, as in `kick_drift`). Returns the first sphere with a non-finite force or moment (usize::MAX
 /// if none).
 pub(crate) fn kick_final(
     s: &mut SphereSet,
@@ -270,10 +265,9 @@ fn kick_final_blocks<const DAMPED: bool, const ENERGY: bool>(
                         };
                         *v += (f[k] + df) * (half * im[k]);
                         *w += (t[k] + dtq) * (half * ii[k]);
-                    }
-                    if ENERGY {
-                        // A member's damping terms are zero (`World::add_body` clears them).
-                        ls[k] = -(dfs[k].dot(&vs[k]) + dts[k].dot(&ws[k])) * dt;
+                        if ENERGY {
+                            ls[k] = -(dfs[k].dot(v) + dts[k].dot(w)) * dt;
+                        }
                     }
                 }
                 if probe.is_nan() {

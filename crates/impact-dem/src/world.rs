@@ -981,7 +981,8 @@ impl World {
         let bond = if self.bonded.set.is_empty() { 0.0 } else { self.bond_energy() };
         self.energy.bond = bond;
         let e = &mut self.energy;
-        // Members' terms are zero (an exact no-op in the sums), so only free spheres are added.
+        // Only free spheres' terms: the kicks write no member's slot (a member's term was an
+        // exact zero, so the sums are those over every sphere).
         let body = &self.spheres.body;
         let free_sum = |v: &[f64]| v.iter().zip(body).filter(|&(_, &b)| b == NO_BODY).map(|(x, _)| *x).sum::<f64>();
         e.work_gravity += free_sum(&self.scratch_g) + self.body_energy.gravity_work;
