@@ -88,7 +88,7 @@ pub(super) fn register(r: &mut Registry<Session>) {
             ArgSpec::key("stage_damping", ArgKind::Number(Dim::NONE), "local damping of the grains while pressing and resting (the material's is restored for the final check); default the material's").optional(),
             ArgSpec::key("deposit_damping", ArgKind::Number(Dim::NONE), "local damping of the grains while they fall from the loose placement and the platen first presses them (higher: a gentler, looser deposit); default `stage_damping`").optional(),
             ArgSpec::flag("calm", "kinetic damping (dynamic relaxation, PFC's `calm` at kinetic-energy peaks) in the rests: every grain is stopped each time the grains' kinetic energy passes a peak; a numerical device of the rest (the state at rest does not depend on it)"),
-            ArgSpec::flag("trace", "print each stage's end and every 20,000 steps of a rest (ratio, void ratio, energies) to standard error"),
+            ArgSpec::flag("trace", "print each stage's end and every 20,000 steps of a rest (ratio, void ratio, energies, and the grains most out of balance) to standard error"),
             ArgSpec::key("safety", ArgKind::Number(Dim::NONE), "time step of the private world, fraction of critical").default("0.3"),
             ArgSpec::key("rest_safety", ArgKind::Number(Dim::NONE), "time step, fraction of critical, from the stiffness ramp on (the rest at the true stiffness, most of the steps); default `safety`").optional(),
             ArgSpec::key("max_steps", ArgKind::Integer, "step budget of the whole compaction").default("3000000"),

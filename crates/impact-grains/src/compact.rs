@@ -35,7 +35,7 @@
 //! (`density_scale`): the small grains are made heavier, so they no longer set the time step;
 //! gravity acts on the true masses, so a state at rest is one at the true inertia.
 
-use impact_dem::rigid::{ClumpTemplate, MassProperties};
+use impact_dem::rigid::{ClumpTemplate, MassProperties, RigidBody};
 use impact_dem::{BodyId, Material, ModelKind, PairLaw, Vec3, WallId, WallShape, World};
 use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
@@ -643,7 +643,42 @@ impl<'a> Compaction<'a> {
                 e.local_damping,
                 e.dashpot
             );
+            eprintln!("{}", self.imbalance_line());
         }
+    }
+
+    /// The trace's second line: how many grains carry an unbalanced force above a tenth and a
+    /// hundredth of their weight, and the four worst (their mass, force over weight, speed,
+    /// spin, distance from the axis and height), which says what a long rest waits for: a few
+    /// grains creeping or falling through the pack, or the whole pack ringing.
+    fn imbalance_line(&self) -> String {
+        // Without gravity the force itself is listed (over 1 N).
+        let g = self.world.gravity().norm();
+        let weight = |b: &RigidBody| if g > 0.0 { b.mass() * g } else { 1.0 };
+        let mut worst: Vec<(f64, &RigidBody)> = self
+            .bodies
+            .iter()
+            .filter_map(|&id| self.world.rigid_body(id))
+            .map(|b| (b.free_force().norm() / weight(b), b))
+            .collect();
+        let tenth = worst.iter().filter(|w| w.0 > 0.1).count();
+        let hundredth = worst.iter().filter(|w| w.0 > 0.01).count();
+        worst.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let mut line = format!(
+            "sample:   grains out of balance: {tenth} above 0.1 of their weight, {hundredth} above 0.01; worst:"
+        );
+        for (q, b) in worst.iter().take(4) {
+            let p = b.position;
+            line += &format!(
+                " [{:.0} g, F/W {q:.3}, v {:.1e} m/s, spin {:.1e} rad/s, r {:.0} mm, z {:.0} mm]",
+                b.mass() * 1e3,
+                b.velocity.norm(),
+                b.angular_velocity().norm(),
+                p.x.hypot(p.y) * 1e3,
+                p.z * 1e3
+            );
+        }
+        line
     }
 
     /// Cycle until the unbalanced ratio is below `ratio` (checked every 10 steps, as
