@@ -8,7 +8,9 @@
 #   bash scripts/bench-ab.sh OLD_BINARY NEW_BINARY [drop1|rest|SCRIPT]
 #   RUNS=8 THREADS=2 bash scripts/bench-ab.sh /tmp/impact_old target/perf/impact drop1
 # Cases: drop1 (default) is examples/paper/with_mat_h150.impact with one 15 ms drop and
-# full_drop.impact's three settling solves cut to 4,000 steps (about 10 s); rest is 30,000
+# full_drop.impact's three settling solves cut to 4,000 steps (about 10 s; a timing case, not
+# a physics one: after so short a settling the hammer leaves the plate from 3 to 11 ms after
+# the first peak, which it never does in the paper cases); rest is 30,000
 # steps of the bundled paper sample at rest at the paper's stiffness in its mould (about 12 s);
 # any other argument is a script path. Scratch copies are made beside the examples (hidden
 # files, removed on exit); results go to out/bench-ab/.
