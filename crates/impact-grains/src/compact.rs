@@ -140,8 +140,9 @@ pub struct SampleSpec {
     /// (docs/grains.md): the rest under the platen ended in about 20,000 steps instead of
     /// standing at ratio 1e-2 after 30,000. `false` = damping alone.
     pub calm: bool,
-    /// Print each stage's end (and every 20,000 steps of a rest: ratio, void ratio, time) to
-    /// standard error, for long generations.
+    /// Print each stage's end (and every 20,000 steps of a rest: ratio, void ratio, time,
+    /// energies, the grains out of balance) to standard error, for long generations. The
+    /// private world keeps its energy ledger only then (about 4% of a step).
     pub trace: bool,
 }
 
@@ -510,6 +511,9 @@ impl<'a> Compaction<'a> {
         spec: &'a SampleSpec,
     ) -> Result<Compaction<'a>, GrainError> {
         let mut world = World::new();
+        // Only the trace reads the private world's energy ledger: without it the pair kernel,
+        // the kicks and the ledger skip their energy terms (the motion is the same, bit for bit).
+        world.settings.track_energy = spec.trace;
         let material = world.add_material(spec.material)?;
         world.set_contact_model(material, material, spec.model)?;
         let law = world.pair_law(material, material)?;
