@@ -17,7 +17,7 @@
 //! Only `nalgebra`, `rayon` and `thiserror` are used, so the file also compiles when included
 //! on its own by a test through `#[path]`.
 
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::Vector3;
 use std::f64::consts::PI;
 use thiserror::Error;
 
@@ -136,6 +136,10 @@ impl BondParams {
     /// Shear strength `tau_c = c - sigma tan(phi)` at normal stress `sigma` [Pa] (tension
     /// positive) [Pa].
     pub fn shear_strength(&self, sigma: f64) -> f64 {
+        // Without a friction angle (Table 2) the strength is the cohesion: no `tan` a step.
+        if self.friction_angle == 0.0 {
+            return self.cohesion;
+        }
         self.cohesion - sigma * self.friction_angle.tan()
     }
 }
@@ -428,17 +432,21 @@ fn rotate_into_plane(state: &mut BondState, n: &Vector3<f64>, spin_sum: &Vector3
     if old == Vector3::zeros() {
         return;
     }
-    // Minimal rotation old -> new; for an exactly reversed normal no plane is defined and
-    // the vectors are projected instead.
-    let tilt = UnitQuaternion::rotation_between(&old, n).unwrap_or_else(UnitQuaternion::identity);
-    let twist = UnitQuaternion::from_scaled_axis(n * (0.5 * spin_sum.dot(n) * dt));
-    let rot = twist * tilt;
+    // Minimal rotation old -> new (both unit) without trigonometry: with c = cos and
+    // w = old x new = sin times the axis, Rodrigues' formula is c v + w x v + w (w.v) / (1 + c).
+    // For an exactly reversed normal no plane is defined and the vectors are projected instead.
+    let c = old.dot(n);
+    let w = old.cross(n);
+    let tilt = |v: Vector3<f64>| if c > -1.0 { v * c + w.cross(&v) + w * (w.dot(&v) / (1.0 + c)) } else { v };
+    // Then the mean twist about the new normal, an angle of about omega dt (1e-6 rad).
+    let (sin, cos) = crate::rigid::sin_cos_small(0.5 * spin_sum.dot(n) * dt);
+    let twist = |v: Vector3<f64>| v * cos + n.cross(&v) * sin + n * (n.dot(&v) * (1.0 - cos));
     for v in [&mut state.shear_force, &mut state.bending_moment] {
         let mag = v.norm();
         if mag == 0.0 {
             continue;
         }
-        let r = rot * *v;
+        let r = twist(tilt(*v));
         // Remove the round-off normal component and restore the magnitude exactly.
         let inplane = r - n * r.dot(n);
         *v = match inplane.try_normalize(0.0) {
@@ -603,6 +611,41 @@ impl BondSet {
                 let (kt, kr) = (k.axial.max(k.shear), k.bending.max(k.twist));
                 add(i, kt, kr);
                 add(j, kt, kr);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::UnitQuaternion;
+
+    /// The trig-free plane rotation of `rotate_into_plane` against the rotation it replaced:
+    /// nalgebra's minimal rotation between the normals, then the twist about the new normal
+    /// as a scaled axis. Tilts from 1e-7 to 0.3 rad, twists from 0 to 1e-3 rad.
+    #[test]
+    fn the_plane_rotation_matches_the_quaternion_one() {
+        let old = Vector3::new(0.3, -0.2, 0.9).normalize();
+        let shear = Vector3::new(0.7, 0.4, 0.0);
+        let shear = (shear - old * shear.dot(&old)) * 3.0;
+        let bend = old.cross(&Vector3::new(1.0, 2.0, 3.0));
+        for tilt in [1e-7, 1e-4, 0.01, 0.3] {
+            for twist in [0.0, 1e-6, 1e-3] {
+                let n = (UnitQuaternion::from_scaled_axis(Vector3::new(0.2, 0.9, -0.4).normalize() * tilt) * old)
+                    .normalize();
+                let dt = 1e-6;
+                let spin_sum = n * (2.0 * twist / dt) + Vector3::new(5.0, -3.0, 1.0).cross(&n);
+                let mut s = BondState::new(old);
+                (s.shear_force, s.bending_moment) = (shear, bend);
+                rotate_into_plane(&mut s, &n, &spin_sum, dt);
+                let rot =
+                    UnitQuaternion::from_scaled_axis(n * twist) * UnitQuaternion::rotation_between(&old, &n).unwrap();
+                for (got, v) in [(s.shear_force, shear), (s.bending_moment, bend)] {
+                    let r = rot * v;
+                    let want = (r - n * r.dot(&n)).normalize() * v.norm();
+                    assert!((got - want).norm() <= 1e-14 * v.norm(), "tilt {tilt} twist {twist}: {got} vs {want}");
+                }
             }
         }
     }

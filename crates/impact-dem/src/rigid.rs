@@ -429,7 +429,7 @@ impl RigidBody {
         let l = &mut self.body_angular_momentum;
         let theta = tau * l[k] / self.principal_inertia[k];
         // One half-angle sine and cosine serve both rotations (double-angle identities).
-        let (sh, ch) = sin_cos_half(0.5 * theta);
+        let (sh, ch) = sin_cos_small(0.5 * theta);
         let (s, c) = (2.0 * sh * ch, 1.0 - 2.0 * sh * sh);
         let (a, b) = ((k + 1) % 3, (k + 2) % 3);
         let (la, lb) = (l[a], l[b]);
@@ -455,11 +455,11 @@ fn turn_about_axis(q: nalgebra::Quaternion<f64>, k: usize, sh: f64, ch: f64) -> 
 }
 
 /// sin(x) and cos(x) [-] of an angle x [rad]: below 0.02 rad (a body turns by omega dt / 4
-/// per sub-flow, about 1e-5 rad at DEM steps) by their Taylor series to x^7 and x^8, whose
+/// per sub-flow, a bond's plane by its mean twist omega dt, about 1e-5 rad at DEM steps) by their Taylor series to x^7 and x^8, whose
 /// first dropped terms are below 1e-19 of the value there, a fifth of the cost of `sin_cos`
 /// (sin_cos took 9% of the perf samples of a full-size drop-test step); above it by `sin_cos`.
 #[inline]
-fn sin_cos_half(x: f64) -> (f64, f64) {
+pub(crate) fn sin_cos_small(x: f64) -> (f64, f64) {
     // Horner forms with the coefficients as products (a division per term cost more than
     // `sin_cos`).
     const S: [f64; 3] = [-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0];

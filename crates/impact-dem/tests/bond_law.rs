@@ -6,11 +6,7 @@
 //! strain energy) and eq. 18 (peak stresses); Itasca PFC `linearpbond` (shear strength
 //! `tau_c = c - sigma tan(phi)`).
 
-// NOTE: the bond module is included directly until `pub mod bond;` is added to impact-dem's
-// lib.rs (owned by another helper); it only uses nalgebra and thiserror.
-#[path = "../src/bond.rs"]
-#[allow(dead_code)]
-mod bond;
+use impact_dem::bond;
 
 use bond::*;
 use nalgebra::{Rotation3, Vector3};

@@ -2,10 +2,7 @@
 //! with a linear contact, has the period `2 pi sqrt(m* / (kn_b A + kn))` of a linear
 //! oscillator (m* = m1 m2 / (m1 + m2)).
 
-// NOTE: included directly until `pub mod bond;` is added to impact-dem's lib.rs.
-#[path = "../src/bond.rs"]
-#[allow(dead_code)]
-mod bond;
+use impact_dem::bond;
 
 use bond::*;
 use nalgebra::Vector3;

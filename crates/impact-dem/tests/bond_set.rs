@@ -1,10 +1,7 @@
 //! Tests of `BondSet` (crates/impact-dem/src/bond.rs): flat storage, parallel update with
 //! a fixed result for any thread count, scatter in bond order, break records and energy.
 
-// NOTE: included directly until `pub mod bond;` is added to impact-dem's lib.rs.
-#[path = "../src/bond.rs"]
-#[allow(dead_code)]
-mod bond;
+use impact_dem::bond;
 
 use bond::*;
 use nalgebra::Vector3;

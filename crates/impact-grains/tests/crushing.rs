@@ -4,11 +4,7 @@
 //! are recorded, that the energy balance closes, and that the result is the same for any
 //! thread count.
 
-// NOTE: the bond module of impact-dem is included directly until it is exported by
-// impact-dem's lib.rs (`pub mod bond;`); it only uses nalgebra, rayon and thiserror.
-#[path = "../../impact-dem/src/bond.rs"]
-#[allow(dead_code)]
-mod bond;
+use impact_dem::bond;
 mod common;
 
 use bond::{BondParams, BondSet, PairKinematics};
