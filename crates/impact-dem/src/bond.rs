@@ -14,8 +14,8 @@
 //!
 //! [`BondSet`] keeps all bonds in flat arrays and updates them in parallel, deterministically.
 //!
-//! Only `nalgebra`, `rayon` and `thiserror` are used, so the file also compiles when included
-//! on its own by a test through `#[path]`.
+//! The contact plane turns without trigonometric calls (Rodrigues' formula for the tilt, the
+//! rigid bodies' small-angle series for the twist): `update` is most of a bonded step.
 
 use nalgebra::Vector3;
 use std::f64::consts::PI;
