@@ -5,13 +5,15 @@
 # of the DEM stages"), so one run of each compares badly; alternated runs, read by their
 # fastest and median, do not. The two runs' results are also compared dataset by dataset
 # (bit for bit with h5py when it is installed, else as `impact dump` prints them).
-#   bash scripts/bench-ab.sh OLD_BINARY NEW_BINARY [drop1|rest|SCRIPT]
+#   bash scripts/bench-ab.sh OLD_BINARY NEW_BINARY [drop1|rest|bonded|SCRIPT]
 #   RUNS=8 THREADS=2 bash scripts/bench-ab.sh /tmp/impact_old target/perf/impact drop1
 # Cases: drop1 (default) is examples/paper/with_mat_h150.impact with one 15 ms drop and
 # full_drop.impact's three settling solves cut to 4,000 steps (about 10 s; a timing case, not
 # a physics one: after so short a settling the hammer leaves the plate from 3 to 11 ms after
 # the first peak, which it never does in the paper cases); rest is 30,000
 # steps of the bundled paper sample at rest at the paper's stiffness in its mould (about 12 s);
+# bonded is 2,100 steps of the same grains as bonded clusters (Table 2's bonds, 15,877 of them;
+# about 12-15 s on one thread);
 # any other argument is a script path. Scratch copies are made beside the examples (hidden
 # files, removed on exit); results go to out/bench-ab/.
 set -euo pipefail
@@ -49,6 +51,24 @@ wall plane origin (0, 0, 0) normal (0, 0, 1) material ballast name floor
 wall cylinder base (0, 0, 0) radius 147 mm material ballast
 timestep auto safety 0.75
 cycle 30000
+EOF
+    ;;
+  bonded)
+    script=$paper/.ab_bonded.impact
+    copies+=("$script")
+    cat > "$script" <<'EOF'
+set seed 11
+material ballast density 2700 kg/m^3 kn 0.52e8 N/m ks 0.26e8 N/m friction 0.85 damping 0.7 rolling_friction 0.6 rolling_damping 0.3
+gravity (0, 0, -9.81) m/s^2
+bond property ballast_bond kn 4.84e8 kPa/m ks 4.84e8 kPa/m tensile 842e3 kPa cohesion 842e3 kPa multiplier 0.5
+sample load "paper_sample.h5" material ballast kind bonded bond ballast_bond
+wall plane origin (0, 0, 0) normal (0, 0, 1) material ballast name floor
+wall cylinder base (0, 0, 0) radius 147 mm material ballast
+timestep auto safety 0.8
+cycle 2100
+record ratio mech.ratio
+record bond_energy energy.bond
+record kinetic energy.kinetic
 EOF
     ;;
   *) script=$case_name ;;
