@@ -28,6 +28,27 @@ mkdir -p "$out"
 paper=examples/paper
 copies=()
 trap 'rm -f "${copies[@]}"' EXIT
+# The bundled paper sample in its mould at the paper's stiffness: FILE, local damping, step
+# safety, steps, and a `bond property` line (empty: rigid clumps; else bonded clusters). Three
+# records at the end give the bit-for-bit comparison below something to compare.
+mould_case() {
+  local file=$1 damping=$2 safety=$3 steps=$4 bond=$5 kind=""
+  [ -n "$bond" ] && kind=" kind bonded bond ballast_bond"
+  {
+    echo "set seed 11"
+    echo "material ballast density 2700 kg/m^3 kn 0.52e8 N/m ks 0.26e8 N/m friction 0.85 damping $damping rolling_friction 0.6 rolling_damping 0.3"
+    echo "gravity (0, 0, -9.81) m/s^2"
+    [ -n "$bond" ] && echo "$bond"
+    echo "sample load \"paper_sample.h5\" material ballast$kind"
+    echo "wall plane origin (0, 0, 0) normal (0, 0, 1) material ballast name floor"
+    echo "wall cylinder base (0, 0, 0) radius 147 mm material ballast"
+    echo "timestep auto safety $safety"
+    echo "cycle $steps"
+    echo "record ratio mech.ratio"
+    echo "record bond_energy energy.bond"
+    echo "record kinetic energy.kinetic"
+  } > "$file"
+}
 case "$case_name" in
   drop1)
     fd=$paper/.ab_full_drop.impact
@@ -42,34 +63,12 @@ case "$case_name" in
   rest)
     script=$paper/.ab_rest.impact
     copies+=("$script")
-    cat > "$script" <<'EOF'
-set seed 11
-material ballast density 2700 kg/m^3 kn 0.52e8 N/m ks 0.26e8 N/m friction 0.85 damping 0.3 rolling_friction 0.6 rolling_damping 0.3
-gravity (0, 0, -9.81) m/s^2
-sample load "paper_sample.h5" material ballast
-wall plane origin (0, 0, 0) normal (0, 0, 1) material ballast name floor
-wall cylinder base (0, 0, 0) radius 147 mm material ballast
-timestep auto safety 0.75
-cycle 30000
-EOF
+    mould_case "$script" 0.3 0.75 30000 ""
     ;;
   bonded)
     script=$paper/.ab_bonded.impact
     copies+=("$script")
-    cat > "$script" <<'EOF'
-set seed 11
-material ballast density 2700 kg/m^3 kn 0.52e8 N/m ks 0.26e8 N/m friction 0.85 damping 0.7 rolling_friction 0.6 rolling_damping 0.3
-gravity (0, 0, -9.81) m/s^2
-bond property ballast_bond kn 4.84e8 kPa/m ks 4.84e8 kPa/m tensile 842e3 kPa cohesion 842e3 kPa multiplier 0.5
-sample load "paper_sample.h5" material ballast kind bonded bond ballast_bond
-wall plane origin (0, 0, 0) normal (0, 0, 1) material ballast name floor
-wall cylinder base (0, 0, 0) radius 147 mm material ballast
-timestep auto safety 0.8
-cycle 2100
-record ratio mech.ratio
-record bond_energy energy.bond
-record kinetic energy.kinetic
-EOF
+    mould_case "$script" 0.7 0.8 2100 "bond property ballast_bond kn 4.84e8 kPa/m ks 4.84e8 kPa/m tensile 842e3 kPa cohesion 842e3 kPa multiplier 0.5"
     ;;
   *) script=$case_name ;;
 esac
@@ -105,8 +104,13 @@ def visit(name, o):
         x = o[()]
         if y is None or getattr(x, "shape", None) != getattr(y, "shape", None) or bytes(memoryview(x)) != bytes(memoryview(y)):
             bad.append(name)
+seen = []
+a.visit(lambda name: seen.append(name) if isinstance(a[name], h5py.Dataset) else None)
 a.visititems(visit)
-print("bench-ab: the two results are equal bit for bit" if not bad else f"bench-ab: {len(bad)} datasets differ, e.g. {bad[0]}")
+if not seen:
+    print("bench-ab: the results hold no dataset to compare")
+else:
+    print(f"bench-ab: the two results are equal bit for bit ({len(seen)} datasets)" if not bad else f"bench-ab: {len(bad)} of {len(seen)} datasets differ, e.g. {bad[0]}")
 EOF
 elif diff <("$new" dump "$out/old.h5") <("$new" dump "$out/new.h5") > "$out/dump.diff"; then
   echo "bench-ab: the two results are equal (impact dump, 6 digits)"
