@@ -202,3 +202,35 @@ fn a_sample_of_own_templates_loads_as_bonded_clusters_where_the_clumps_were() {
     let (gm, sm) = (get(&bonded, "/records/grain_mass")[0], get(&bonded, "/records/sphere_mass")[0]);
     assert!((gm - sm).abs() < 1e-9 * gm, "grain masses {gm} kg, member spheres {sm} kg");
 }
+
+/// `fill_volume 1` grows each grain's spheres to its mesh's volume, so the void ratio counted on
+/// the spheres' union equals the one counted on the meshes (to the union quadrature's 1e-3 of
+/// the volume); the inscribed 4-sphere fill leaves the spheres far looser than the meshes. Out
+/// of (0, 2] it is refused at its key.
+#[test]
+fn a_fill_grown_to_the_mesh_volume_packs_the_spheres_as_the_meshes() {
+    let dir = scratch("fill-volume");
+    let e = |text: &str| -> (f64, f64) {
+        let line = text.lines().find(|l| l.contains("over the spheres' volume")).unwrap_or_else(|| panic!("{text}"));
+        let num = |after: &str| -> f64 {
+            let rest = &line[line.find(after).unwrap() + after.len()..];
+            rest.split(|c: char| !(c.is_ascii_digit() || c == '.')).find(|t| !t.is_empty()).unwrap().parse().unwrap()
+        };
+        (num("void ratio "), num("; "))
+    };
+    let generate = |extra: &str| {
+        format!(
+            "{HEAD}{}sample generate cylinder radius 50 mm height 60 mm void_ratio 1.1 gradation \"small\" meshes meshes spheres 4 {extra} material ballast ratio 1e-3\n",
+            meshes()
+        )
+    };
+    let (_, grown) = run(&dir, "grown.impact", &generate("fill_volume 1")).unwrap();
+    let (mesh_e, sphere_e) = e(&grown);
+    assert!((sphere_e - mesh_e).abs() <= 0.01, "e {mesh_e} on the meshes, {sphere_e} on the spheres: {grown}");
+    let (_, inscribed) = run(&dir, "inscribed.impact", &generate("")).unwrap();
+    let (mesh_e, sphere_e) = e(&inscribed);
+    assert!(sphere_e > mesh_e + 0.3, "e {mesh_e} on the meshes, {sphere_e} on the spheres: {inscribed}");
+    let err = run(&dir, "bad.impact", &generate("fill_volume 3")).unwrap_err();
+    assert!(err.contains("impact::arg::range") && err.contains("fill volume"), "{err}");
+    assert!(err.contains("(0, 2]") && err.contains("0.7"), "{err}");
+}

@@ -7,12 +7,13 @@ use super::grain::{Grain, GrainKind, NewGrain, add_cluster, place_grain};
 use super::{engine_error, v3};
 use crate::output::sample_file::SampleRecord;
 use crate::session::Session;
+use impact_dem::rigid::UnionGrid;
 use impact_dem::trimesh::TriMesh;
 use impact_dem::{ModelKind, PairLaw, Vec3};
 use impact_grains::GrainPlacement;
 use impact_grains::{
-    Envelope, FillParams, PackingTemplate, Sample, SampleSpec, SieveTable, fill_mesh, generate_sample, percent_passing,
-    scaled_clump, with_rest_damping,
+    Envelope, FillParams, PackingTemplate, Sample, SampleSpec, SieveTable, fill_mesh, generate_sample, grown_to_volume,
+    percent_passing, scaled_clump, with_rest_damping,
 };
 use impact_lang::{
     ArgKind, ArgSpec, Args, CommandSpec, Dim, FunctionSpec, Interpreter, ParamSpec, Registry, RuntimeError, Span, Value,
@@ -71,6 +72,7 @@ pub(super) fn register(r: &mut Registry<Session>) {
             ArgSpec::key("gradation", ArgKind::Str, "a `sieve` name, or \"AS2758.7\" (mid-line of the envelope, nothing below 19 mm)").required(),
             ArgSpec::key("meshes", ArgKind::List(&ArgKind::Str), "grain mesh files (STL/OBJ, relative to the script), any scale (or give `templates`)").optional(),
             ArgSpec::key("spheres", ArgKind::Integer, "spheres filling each mesh of `meshes`").default("10"),
+            ArgSpec::key("fill_volume", ArgKind::Number(Dim::NONE), "grow each mesh's spheres (radii times one factor) until their union has this many times the mesh's volume (1: the mesh's); default: the inscribed fill").optional(),
             ArgSpec::key("templates", ArgKind::List(&ArgKind::Str), "names of `grain template`s (instead of `meshes`)").optional(),
             ArgSpec::key("material", ArgKind::Name, "material of the grains (density, contact law, friction, local damping)").required(),
             ArgSpec::key("kind", ArgKind::Name, "`rigid` (clumps, the default) or `bonded` (clusters joined by `bond`; needs `templates`)").optional(),
@@ -242,6 +244,14 @@ fn mesh_templates(it: &Interp, a: &Args) -> Result<Vec<PackingTemplate>, Runtime
             let (lo, hi) = mesh.world_bounds();
             let fill = fill_mesh(&mesh, &FillParams::new(spheres as usize, 0.01 * (hi - lo).min()))
                 .map_err(|e| RuntimeError::new("impact::engine::mesh", e.to_string()).at(a.span("meshes")))?;
+            let fill = match a.opt_f64("fill_volume") {
+                None => fill,
+                Some(v) => grown_to_volume(&mesh, &fill, v, UnionGrid { cells: 200 }).map_err(|e| {
+                    RuntimeError::new("impact::arg::range", e.to_string()).at(a.span("fill_volume")).with_help(
+                        "1 grows the spheres to the mesh's volume; the inscribed fill of 10 spheres has about 0.7",
+                    )
+                })?,
+            };
             PackingTemplate::new(&mesh, &fill)
                 .map_err(|e| RuntimeError::new("impact::engine::mesh", e.to_string()).at(a.span("meshes")))
         })

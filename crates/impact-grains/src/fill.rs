@@ -204,6 +204,57 @@ pub fn fill_quality(mesh: &TriMesh, fill: &SphereFill, grid: UnionGrid) -> Resul
     })
 }
 
+/// The fill with every radius times one factor (centres kept), chosen so that the union of
+/// the spheres has `volume_ratio` times the mesh's volume [-] (1: the mesh's volume).
+///
+/// An inscribed fill of few spheres covers only part of an angular mesh (10 spheres: about
+/// 70 %), so grains packed to a void ratio counted on mesh volumes stand far looser as
+/// spheres; grown to the mesh's volume, the spheres reach out past the faces where the
+/// corners stay uncovered, and the grain's contact envelope has about its mesh's size.
+/// The factor is found by bisection on the union volume (which grows with it) to a relative
+/// 1e-6 of the volume, on the quadrature `grid`.
+pub fn grown_to_volume(
+    mesh: &TriMesh,
+    fill: &SphereFill,
+    volume_ratio: f64,
+    grid: UnionGrid,
+) -> Result<SphereFill, GrainError> {
+    if !(volume_ratio.is_finite() && volume_ratio > 0.0 && volume_ratio <= 2.0) {
+        return Err(GrainError::Invalid {
+            what: "fill volume",
+            message: format!("must be in (0, 2] times the mesh's volume, got {volume_ratio}"),
+        });
+    }
+    let target = volume_ratio * mesh.mass_properties(1.0)?.volume;
+    let volume = |f: f64| -> Result<f64, GrainError> {
+        let radii: Vec<f64> = fill.radii.iter().map(|r| r * f).collect();
+        Ok(union_of_spheres_properties(&fill.centres, &radii, 1.0, grid)?.volume)
+    };
+    // Bracket: shrink or grow by doubling until the target lies between the two factors.
+    let (mut lo, mut hi) = (1.0, 1.0);
+    while volume(hi)? < target {
+        hi *= 2.0;
+    }
+    while volume(lo)? > target {
+        lo *= 0.5;
+    }
+    while hi - lo > 1e-7 * hi {
+        let mid = 0.5 * (lo + hi);
+        let v = volume(mid)?;
+        if (v - target).abs() <= 1e-6 * target {
+            (lo, hi) = (mid, mid);
+            break;
+        }
+        if v < target { lo = mid } else { hi = mid }
+    }
+    let f = 0.5 * (lo + hi);
+    Ok(SphereFill {
+        centres: fill.centres.clone(),
+        radii: fill.radii.iter().map(|r| r * f).collect(),
+        voxel_size: fill.voxel_size,
+    })
+}
+
 /// A regular grid of voxel centres over a mesh's bounding box; index `(iz * ny + iy) * nx + ix`.
 struct VoxelGrid {
     lo: Vector3<f64>,

@@ -18,7 +18,7 @@ pub use compact::{
     Sample, SampleSpec, StageSteps, draw_grains, generate_sample, scaled_clump, void_ratio, with_rest_damping,
 };
 pub use error::GrainError;
-pub use fill::{FillParams, FillQuality, SphereFill, fill_mesh, fill_quality};
+pub use fill::{FillParams, FillQuality, SphereFill, fill_mesh, fill_quality, grown_to_volume};
 pub use gradation::{Envelope, EnvelopeCheck, SieveTable, percent_passing, sample_sizes};
 pub use hull::convex_hull;
 pub use packing::{GrainPlacement, Packing, PackingParams, PackingTemplate, pack_cylinder, pack_grains};

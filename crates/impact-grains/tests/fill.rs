@@ -5,7 +5,9 @@ mod common;
 
 use impact_dem::rigid::UnionGrid;
 use impact_dem::trimesh::{MeshQueryScratch, TriMesh};
-use impact_grains::{BondedClusterTemplate, FillParams, SphereFill, fill_mesh, fill_quality, rigid_clump_template};
+use impact_grains::{
+    BondedClusterTemplate, FillParams, SphereFill, fill_mesh, fill_quality, grown_to_volume, rigid_clump_template,
+};
 use nalgebra::Vector3;
 
 const GRID: UnionGrid = UnionGrid { cells: 300 };
@@ -207,4 +209,39 @@ fn bad_fill_input_is_refused() {
     assert!(fill_mesh(&mesh, &p).unwrap_err().to_string().contains("no sphere"));
     let open = TriMesh::from_triangles("open", mesh.vertices().to_vec(), mesh.triangles()[..10].to_vec()).unwrap();
     assert!(fill_mesh(&open, &FillParams::new(5, 1e-3)).is_err());
+}
+
+/// A fill grown to its mesh's volume. One sphere in a cube of edge L is the inscribed one
+/// (radius L/2); grown to the cube's volume its radius is (3/(4 pi))^(1/3) L = 0.62035 L
+/// (analytic: a sphere of volume L^3), to the union quadrature's error (1e-3). Ten
+/// overlapping spheres in a shipped ballast grain grow by one factor to a union of the grain's
+/// volume (checked on a finer grid than the one grown on) and of 0.9 of it, the centres kept.
+#[test]
+fn a_fill_grown_to_the_mesh_volume() {
+    let l = 0.040;
+    let cube = common::cube(l);
+    let one = fill_mesh(&cube, &FillParams::new(1, 0.2e-3)).unwrap();
+    let grown = grown_to_volume(&cube, &one, 1.0, UnionGrid { cells: 200 }).unwrap();
+    let exact = (3.0 / (4.0 * std::f64::consts::PI)).cbrt() * l;
+    assert!((grown.radii[0] - exact).abs() <= 1e-3 * exact, "{} against {exact}", grown.radii[0]);
+    assert_eq!(grown.centres, one.centres);
+
+    let rock = TriMesh::read(&common::shipped_dir().join("ballast_01.obj")).unwrap();
+    let (lo, hi) = rock.world_bounds();
+    let fill = fill_mesh(&rock, &FillParams::new(10, 0.01 * (hi - lo).min())).unwrap();
+    let before = fill_quality(&rock, &fill, GRID).unwrap().volume_ratio;
+    assert!(before < 0.9, "the inscribed fill already holds {before} of the volume");
+    for target in [1.0, 0.9] {
+        let g = grown_to_volume(&rock, &fill, target, UnionGrid { cells: 200 }).unwrap();
+        let f = g.radii[0] / fill.radii[0];
+        assert!(f > 1.0);
+        for (a, b) in g.radii.iter().zip(&fill.radii) {
+            assert!((a / b - f).abs() <= 1e-12 * f, "one factor for every sphere");
+        }
+        let after = fill_quality(&rock, &g, GRID).unwrap().volume_ratio;
+        assert!((after - target).abs() <= 5e-3, "grown to {after} of the volume, asked {target}");
+    }
+    for bad in [0.0, -1.0, 3.0, f64::NAN] {
+        assert!(grown_to_volume(&rock, &fill, bad, GRID).is_err(), "{bad} accepted");
+    }
 }
