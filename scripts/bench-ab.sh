@@ -36,7 +36,7 @@ mould_case() {
   [ -n "$bond" ] && kind=" kind bonded bond ballast_bond"
   {
     echo "set seed 11"
-    echo "material ballast density 2700 kg/m^3 kn 0.52e8 N/m ks 0.26e8 N/m friction 0.85 damping $damping rolling_friction 0.6 rolling_damping 0.3"
+    echo "material ballast density 2700 kg/m^3 kn 0.52e8 N/m ks 0.26e8 N/m friction 0.85 damping $damping rolling_friction 0.1 rolling_damping 0.3"
     echo "gravity (0, 0, -9.81) m/s^2"
     [ -n "$bond" ] && echo "$bond"
     echo "sample load \"paper_sample.h5\" material ballast$kind"

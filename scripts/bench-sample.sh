@@ -20,7 +20,7 @@ out=$(pwd)/out/bench-sample.h5
 copy=examples/paper/.bench_make_sample.impact
 trap 'rm -f "$copy"' EXIT
 sed -e "s|sample save \"paper_sample.h5\"|sample save \"$out\"|" \
-    -e "s|spheres 10 material ballast|spheres 10 material ballast ${SAMPLE_EXTRA:-}|" \
+    -e "s|spheres 10 fill_volume 1 material ballast|spheres 10 fill_volume 1 material ballast ${SAMPLE_EXTRA:-}|" \
     examples/paper/make_sample.impact > "$copy"
 grep -q "sample save \"$out\"" "$copy" || { echo "bench-sample: make_sample.impact changed; update this script" >&2; exit 1; }
 echo "bench-sample: make_sample.impact ${SAMPLE_EXTRA:-}, $threads thread(s), $(nproc) core(s), load $(cut -d' ' -f1-3 /proc/loadavg)"

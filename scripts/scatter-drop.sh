@@ -42,10 +42,10 @@ for seed in $seeds; do
   extra=""
   [ -z "$deposit" ] || extra="deposit_damping $deposit "
   sed -e "s/^set seed 11$/set seed $seed/" -e "s|sample save \"paper_sample.h5\"|sample save \"$sample\"|" \
-    -e "s/ spheres 10 material ballast / spheres $spheres material ballast $extra/" \
+    -e "s/ spheres 10 fill_volume 1 material ballast / spheres $spheres fill_volume 1 material ballast $extra/" \
     "$paper/make_sample.impact" > "$make"
   sed -e "s|\"paper_sample.h5\"|\"$sample\"|g" "$paper/full_drop.impact" > "$drop"
-  grep -q "set seed $seed" "$make" && grep -q "$sample" "$drop" && grep -q " spheres $spheres material ballast $extra" "$make" \
+  grep -q "set seed $seed" "$make" && grep -q "$sample" "$drop" && grep -q " spheres $spheres fill_volume 1 material ballast $extra" "$make" \
     || { echo "scatter-drop: make_sample.impact or full_drop.impact changed; update this script" >&2; exit 1; }
   for case in with_mat without_mat; do
     c="$paper/.scatter_${case}_$tag.impact"
