@@ -7,7 +7,6 @@ use super::grain::{Grain, GrainKind, NewGrain, add_cluster, place_grain};
 use super::{engine_error, v3};
 use crate::output::sample_file::SampleRecord;
 use crate::session::Session;
-use impact_dem::rigid::UnionGrid;
 use impact_dem::trimesh::TriMesh;
 use impact_dem::{ModelKind, PairLaw, Vec3};
 use impact_grains::GrainPlacement;
@@ -246,7 +245,7 @@ fn mesh_templates(it: &Interp, a: &Args) -> Result<Vec<PackingTemplate>, Runtime
                 .map_err(|e| RuntimeError::new("impact::engine::mesh", e.to_string()).at(a.span("meshes")))?;
             let fill = match a.opt_f64("fill_volume") {
                 None => fill,
-                Some(v) => grown_to_volume(&mesh, &fill, v, UnionGrid { cells: 200 }).map_err(|e| {
+                Some(v) => grown_to_volume(&mesh, &fill, v, PackingTemplate::UNION_GRID).map_err(|e| {
                     RuntimeError::new("impact::arg::range", e.to_string()).at(a.span("fill_volume")).with_help(
                         "1 grows the spheres to the mesh's volume; the inscribed fill of 10 spheres has about 0.7",
                     )

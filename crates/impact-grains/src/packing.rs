@@ -38,11 +38,15 @@ pub struct PackingTemplate {
 }
 
 impl PackingTemplate {
+    /// Quadrature of the union of a template's spheres (`sphere_volume`); a fill grown to a
+    /// volume (`grown_to_volume`) should be measured on the same grid.
+    pub const UNION_GRID: UnionGrid = UnionGrid { cells: 200 };
+
     /// From a closed mesh and its sphere fill.
     pub fn new(mesh: &TriMesh, fill: &SphereFill) -> Result<PackingTemplate, GrainError> {
         let props = mesh.mass_properties(1.0)?;
         let centres: Vec<Vector3<f64>> = fill.centres.iter().map(|c| c - props.centroid).collect();
-        let union = union_of_spheres_properties(&centres, &fill.radii, 1.0, UnionGrid { cells: 200 })?;
+        let union = union_of_spheres_properties(&centres, &fill.radii, 1.0, Self::UNION_GRID)?;
         Ok(PackingTemplate {
             volume: props.volume,
             sphere_volume: union.volume,
