@@ -175,6 +175,45 @@ fn settlement_of_plate_on_a_linear_floor() {
 
 /// After N drops every `/drops/` dataset holds N values and names its unit; a user probe and
 /// the `drop_end` event see each drop; settlement is cumulative (never decreases here).
+/// The contact probes count a breakable grain's rigid fragments as one particle: two grains
+/// of 2 fragments each, one resting on the other beside the plate, with the sample sphere:
+/// C_n = 2 N_c / 3 particles (not 5 bodies), and N_c counts only contacts between the grains
+/// (its fragments' bonded pairs are the bond stage's).
+#[test]
+fn a_grains_fragments_are_one_particle_of_the_coordination_number() {
+    let _s = serial();
+    let mesh =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/meshes/ballast_01.obj")).unwrap();
+    let main = scene(1e6, 10.0, 10.0, 1e7, 0.7)
+        + "bond property b kn 4.84e8 kPa/m ks 4.84e8 kPa/m tensile 842e3 kPa cohesion 842e3 kPa multiplier 0.5\n\
+           grain template g mesh \"ballast_01.obj\" spheres 10 min_radius 2 mm\n\
+           grain create template g at (0.3, 0.1, 0.03) m size 40 mm angles (0, 0, 0) deg kind bonded material sample bond b fragments 2\n\
+           grain create template g at (0.3, 0.1, 0.08) m size 40 mm angles (0, 0, 0) deg kind bonded material sample bond b fragments 2\n\
+           solve ratio 1e-3 max_steps 200000\n\
+           print \"bodies\", clump.count\n\
+           drop hammer hammer plate plate height 10 mm time 20 ms\n\
+           print \"survey\", drop.contacts, drop.coordination\n";
+    let dir = scratch("fragments", &[("main.impact", &main), ("face.obj", FACE_OBJ), ("ballast_01.obj", &mesh)]);
+    let capture = Capture::default();
+    let opts = RunOptions {
+        script: dir.join("main.impact"),
+        output: Some(dir.join("out.h5")),
+        threads: Some(1),
+        seed: None,
+        command_line: String::new(),
+    };
+    if let Err(e) = app::run(&opts, Sink::Capture(capture.clone())) {
+        panic!("{}\n{e}", capture.text());
+    }
+    let out = capture.text();
+    assert_eq!(numbers(&out, "bodies")[0], 5.0, "the plate and four fragments: {out}");
+    let survey = numbers(&out, "survey");
+    let (contacts, cn) = (survey[0], survey[1]);
+    assert!(contacts >= 1.0, "the upper grain rests on the lower: {out}");
+    // Printed to 6 digits; five particles would give 2 N_c / 5.
+    assert!((cn - 2.0 * contacts / 3.0).abs() < 1e-5 * cn, "C_n {cn} with {contacts} contacts: {out}");
+}
+
 #[test]
 fn drops_datasets_have_units_and_one_value_per_drop() {
     let _s = serial();

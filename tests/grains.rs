@@ -89,6 +89,42 @@ print \"pos\", body.pos(\"g\")
     assert!(err.contains("impact::grain::unknown_template"), "{err}");
 }
 
+/// A grain as bonded rigid fragments (`fragments 3`): three clumps holding the 30 members,
+/// together the mesh's mass (divergence theorem on the OBJ, as above), bonded across the cuts
+/// only (fewer bonds than the bonded cluster's, which also bonds pairs inside a fragment); the
+/// option without `kind bonded`, or below 1, or above the member count, is refused with its code.
+#[test]
+fn a_grain_as_bonded_fragments_has_the_mesh_mass_in_rigid_clumps() {
+    let script = format!(
+        "{HEAD}grain create template b1 at (0, 0, 0) m size 50 mm angles (10, 20, 30) deg kind bonded material rock bond ballast fragments 3
+print \"counts\", grain.count, clump.count, ball.count, bond.count
+print \"mass\", grain.mass(1)
+grain create template b1 at (1, 0, 0) m size 50 mm angles (10, 20, 30) deg kind bonded material rock bond ballast
+print \"cluster bonds\", grain.bonds(2)
+print \"quality\", grain.sieve_size(\"b1\")
+"
+    );
+    let out = run("fragments", &script).unwrap();
+    let counts = numbers(&out, "counts");
+    assert_eq!(&counts[..3], &[1.0, 3.0, 30.0], "{out}");
+    let cluster = numbers(&out, "cluster bonds")[0];
+    assert!(counts[3] >= 2.0 && counts[3] < cluster, "{} bonds across the cuts, {cluster} in the cluster", counts[3]);
+    let mesh = TriMesh::read(mesh_path()).unwrap();
+    let volume = mesh.mass_properties(1.0).unwrap().volume;
+    let sieve = numbers(&out, "quality")[0];
+    let expected = 2650.0 * volume * (0.05 / sieve).powi(3);
+    let mass = numbers(&out, "mass")[0];
+    assert!((mass - expected).abs() < 1e-5 * expected, "mass {mass} vs {expected}");
+    for (tag, tail, code) in [
+        ("frag_rigid", "kind rigid material rock fragments 2", "impact::arg::combination"),
+        ("frag_zero", "kind bonded material rock bond ballast fragments 0", "impact::arg::range"),
+        ("frag_many", "kind bonded material rock bond ballast fragments 31", "member spheres, got 31"),
+    ] {
+        let err = run(tag, &format!("{HEAD}grain create template b1 at (0, 0, 0) m size 40 mm {tail}\n")).unwrap_err();
+        assert!(err.contains(code), "{tag}: {err}");
+    }
+}
+
 /// The crushing example (bonds breaking, `bond_break` callbacks, /bonds/breaks) gives
 /// bitwise-identical datasets for 1, 2 and 4 threads.
 #[test]

@@ -264,22 +264,24 @@ fn parse(it: &Interp, a: &Args) -> Result<DropSpec, RuntimeError> {
 
 /// Which spheres belong to the sample (all but the hammer's and the plate's members) and the
 /// particle each belongs to (a rigid body's members are one particle, and so are a bonded
-/// grain's spheres, even once bonds broke).
+/// grain's spheres or fragments, even once bonds broke: grains are counted after bodies).
 fn sample_particles(s: &Session, exclude: [BodyId; 2]) -> Vec<Option<u32>> {
     let w = &s.world;
     let n = w.sphere_count();
     let mut particle: Vec<Option<u32>> = (0..n as u32).map(Some).collect();
-    let first_grain = (n + w.body_count()) as u32;
-    for (g, grain) in s.grains.iter().enumerate() {
-        for i in grain.spheres.clone().filter(|&i| i < n) {
-            particle[i] = Some(first_grain + g as u32);
-        }
-    }
     for b in 0..w.body_count() {
         let Some(link) = w.body_link(BodyId(b as u32)) else { continue };
         let id = if exclude.contains(&BodyId(b as u32)) { None } else { Some(n as u32 + b as u32) };
         for &m in &link.members {
             particle[m as usize] = id;
+        }
+    }
+    let first_grain = (n + w.body_count()) as u32;
+    for (g, grain) in s.grains.iter().enumerate() {
+        for i in grain.spheres.clone().filter(|&i| i < n) {
+            if particle[i].is_some() {
+                particle[i] = Some(first_grain + g as u32);
+            }
         }
     }
     particle

@@ -35,6 +35,17 @@ pub enum GrainKind {
         /// Bonding gap tolerance [m].
         gap: f64,
     },
+    /// Rigid fragments (slabs of the members across the grain's long axis, each a clump)
+    /// joined by parallel bonds `bond` between members of different fragments at most `gap`
+    /// [m] apart; the fragments together have the mesh's mass (`impact_grains::fragment`).
+    Fragments {
+        /// Bond parameters (`bond property`).
+        bond: BondParamsId,
+        /// Bonding gap tolerance [m].
+        gap: f64,
+        /// Fragments per grain [-] (at most its member count).
+        count: u32,
+    },
 }
 
 /// One grain to place.
@@ -97,6 +108,14 @@ pub fn place_grain(session: &mut Session, grain: &NewGrain) -> Result<GrainId, R
             add_cluster(w, &cluster, (grain.at, grain.rotation), (grain.material, bond), id.0)?;
             (None, cluster.bonds.len(), template.mass_properties(scale, density).mass)
         }
+        GrainKind::Fragments { bond, gap, count } => {
+            let props = template.mass_properties(scale, density);
+            let cut = impact_grains::fragment_grain(&props, &template.fill.scaled(scale), count as usize, gap, GRID)
+                .map_err(grain_error)?;
+            let bonds =
+                add_fragments(w, &cut, props.centroid, (grain.at, grain.rotation), (grain.material, bond), id.0)?;
+            (None, bonds, props.mass)
+        }
     };
     let spheres = first..session.world.sphere_count();
     session.grains.push(Grain {
@@ -130,6 +149,32 @@ pub(super) fn add_cluster(
         w.add_bond(first + a as usize, first + b as usize, bond, grain).map_err(engine_error)?;
     }
     Ok(())
+}
+
+/// The union quadrature of the fragments' mass properties (as the sample's grown fills').
+const GRID: impact_dem::rigid::UnionGrid = impact_grains::PackingTemplate::UNION_GRID;
+
+/// Adds the fragments of `cut` (the grain frame, its mesh centroid at `centroid` [m]) to the
+/// world with that centroid at `at` [m] turned by `rotation`: each fragment a rigid clump of
+/// `material` (members in fragment-major order), the bonds across fragments joined by `bond`
+/// and numbered as grain `grain`. Returns the number of bonds.
+pub(super) fn add_fragments(
+    w: &mut impact_dem::World,
+    cut: &impact_grains::FragmentedGrain,
+    centroid: Vec3,
+    (at, rotation): (Vec3, UnitQuaternion<f64>),
+    (material, bond): (MaterialId, BondParamsId),
+    grain: u32,
+) -> Result<usize, RuntimeError> {
+    let first = w.sphere_count();
+    for f in &cut.fragments {
+        let position = at + rotation * (f.properties.centroid - centroid);
+        w.add_clump(f, position, rotation, material).map_err(engine_error)?;
+    }
+    for &[a, b] in &cut.bonds {
+        w.add_bond(first + a as usize, first + b as usize, bond, grain).map_err(engine_error)?;
+    }
+    Ok(cut.bonds.len())
 }
 
 fn template<'a>(templates: &'a BTreeMap<String, GrainTemplate>, name: &str) -> Result<&'a GrainTemplate, RuntimeError> {
@@ -206,6 +251,7 @@ pub(super) fn register(r: &mut Registry<Session>) {
                 "members whose surfaces are at most this far apart are bonded",
             )
             .default("0 m"),
+            ArgSpec::key("fragments", ArgKind::Integer, super::sample::FRAGMENTS_DOC).optional(),
             ArgSpec::key("name", ArgKind::Name, "body name of a rigid grain (for `body.pos`)").optional(),
         ],
         run: grain_create,
@@ -365,18 +411,7 @@ fn grain_create(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
         return Err(RuntimeError::new("impact::engine::duplicate_body", format!("a body named `{n}` exists already"))
             .at(a.span("name")));
     }
-    let kind = match a.str("kind") {
-        "rigid" => GrainKind::Rigid,
-        _ => {
-            let Some(bond) = a.opt_str("bond") else {
-                return Err(RuntimeError::new("impact::arg::combination", "`kind bonded` needs `bond NAME`")
-                    .at(a.span("kind"))
-                    .with_help("define the bond with `bond property NAME kn ... ks ... tensile ... cohesion ...`"));
-            };
-            let bond = it.host.bond_property(bond).map_err(|e| e.at(a.span("bond")))?;
-            GrainKind::Bonded { bond, gap: a.f64("gap") }
-        }
-    };
+    let kind = super::sample::grain_kind(it, a)?;
     let rotation = if a.str("orientation") == "random" {
         let seed = it.host.next_seed();
         random_orientation(seed)

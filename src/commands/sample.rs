@@ -77,6 +77,7 @@ pub(super) fn register(r: &mut Registry<Session>) {
             ArgSpec::key("kind", ArgKind::Name, "`rigid` (clumps, the default) or `bonded` (clusters joined by `bond`; needs `templates`)").optional(),
             ArgSpec::key("bond", ArgKind::Name, "bond property of bonded grains (`bond property`)").optional(),
             ArgSpec::key("gap", ArgKind::Number(Dim::LENGTH), "bonded grains: bond members whose surfaces are at most this far apart").default("0 m"),
+            ArgSpec::key("fragments", ArgKind::Integer, FRAGMENTS_DOC).optional(),
             ArgSpec::key("base", ArgKind::Vec3(Dim::LENGTH), "centre of the mould's floor").default("(0 m, 0 m, 0 m)"),
             ArgSpec::key("compaction_friction", ArgKind::Number(Dim::NONE), "lowest friction allowed while pressing").default("0.1"),
             ArgSpec::key("stiffness_scale", ArgKind::Number(Dim::NONE), "contact stiffness factor while pressing and resting (longer steps); the true stiffness is restored at the end").default("1"),
@@ -380,24 +381,47 @@ fn keep_rest_damping(
 }
 
 /// Rigid (default) or bonded with the named bond property (clusters of the `grain template`s'
-/// fills, or of the sample's own member spheres).
+/// fills, or of the sample's own member spheres), with `fragments N` as N bonded rigid
+/// fragments each. Shared by `sample generate`, `sample load` and `grain create`.
 pub(super) fn grain_kind(it: &Interp, a: &Args) -> Result<GrainKind, RuntimeError> {
+    let fragments = a.opt_int("fragments");
     match a.opt_str("kind").unwrap_or("rigid") {
-        "rigid" => Ok(GrainKind::Rigid),
+        "rigid" => {
+            if fragments.is_some() {
+                return Err(RuntimeError::new("impact::arg::combination", "`fragments` needs `kind bonded`")
+                    .at(a.span("fragments"))
+                    .with_help("rigid grains do not break: give `kind bonded bond NAME fragments N`"));
+            }
+            Ok(GrainKind::Rigid)
+        }
         "bonded" => {
             let Some(bond) = a.opt_str("bond") else {
-                return Err(
-                    RuntimeError::new("impact::arg::combination", "bonded grains need `bond NAME`").at(a.span("kind"))
-                );
+                return Err(RuntimeError::new("impact::arg::combination", "bonded grains need `bond NAME`")
+                    .at(a.span("kind"))
+                    .with_help("define the bond with `bond property NAME kn ... ks ... tensile ... cohesion ...`"));
             };
             let bond = it.host.bond_property(bond).map_err(|e| e.at(a.span("bond")))?;
-            Ok(GrainKind::Bonded { bond, gap: a.f64("gap") })
+            let gap = a.f64("gap");
+            match fragments {
+                None => Ok(GrainKind::Bonded { bond, gap }),
+                Some(n) if (1..=10_000).contains(&n) => Ok(GrainKind::Fragments { bond, gap, count: n as u32 }),
+                Some(n) => {
+                    Err(RuntimeError::new("impact::arg::range", format!("`fragments` must be at least 1, got {n}"))
+                        .at(a.span("fragments"))
+                        .with_help("2 or 3 rigid fragments a grain; as many as its spheres is the bonded cluster"))
+                }
+            }
         }
         other => Err(RuntimeError::new("impact::sample::kind", format!("unknown grain kind `{other}`"))
             .at(a.span("kind"))
             .with_help("`rigid` or `bonded`")),
     }
 }
+
+/// The `fragments` key of `sample generate`, `sample load` and `grain create`.
+pub(super) const FRAGMENTS_DOC: &str = "bonded grains as this many rigid fragments each (slabs of the member spheres \
+     across the grain's long axis, bonded where they touch): breakable at nearly the clumps' time step; default: \
+     every member a free sphere";
 
 /// How `sample generate` or `sample load` adds the grains to the session's world.
 #[derive(Clone, Copy)]
@@ -489,6 +513,15 @@ fn place(it: &mut Interp, st: &mut SampleState, p: Placement) -> Result<(), Runt
                 };
                 place_cluster(it, &clump.properties, &fill, g, (p, bond, gap))?
             }
+            GrainKind::Fragments { bond, gap, count } => {
+                let t = &st.record.templates[g.template];
+                let fill = impact_grains::SphereFill {
+                    centres: t.centres.iter().map(|c| c * g.scale).collect(),
+                    radii: t.radii.iter().map(|r| r * g.scale).collect(),
+                    voxel_size: 0.0,
+                };
+                place_fragments(it, &clump.properties, &fill, g, (p, bond, gap, count))?
+            }
         }
         st.spheres.push(first..it.host.world.sphere_count());
         st.sizes.push(g.size);
@@ -523,6 +556,37 @@ fn place_cluster(
         body: None,
         spheres,
         bonds: cluster.bonds.len(),
+        size: g.size,
+        mass: props.mass,
+    });
+    Ok(())
+}
+
+/// Places grain `g` as `count` bonded rigid fragments of its members `fill` (mesh frame, at
+/// the grain's scale; `props` the mesh's mass properties there), as `grain create ... kind
+/// bonded fragments N`, registered as a session grain (numbered in `/bonds/breaks`).
+fn place_fragments(
+    it: &mut Interp,
+    props: &impact_dem::rigid::MassProperties,
+    fill: &impact_grains::SphereFill,
+    g: GrainPlacement,
+    (p, bond, gap, count): (Placement, impact_dem::BondParamsId, f64, u32),
+) -> Result<(), RuntimeError> {
+    let grid = impact_grains::PackingTemplate::UNION_GRID;
+    let cut = impact_grains::fragment_grain(props, fill, count as usize, gap, grid)
+        .map_err(|e| RuntimeError::new("impact::sample::generation", e.to_string()))?;
+    let id = it.host.grains.len() as u32;
+    let w = &mut it.host.world;
+    let first = w.sphere_count();
+    let pose = (p.base + g.position, g.orientation);
+    let bonds = super::grain::add_fragments(w, &cut, props.centroid, pose, (p.material, bond), id)?;
+    let spheres = first..w.sphere_count();
+    it.host.grains.push(Grain {
+        template: format!("sample template {}", g.template + 1),
+        kind: p.kind,
+        body: None,
+        spheres,
+        bonds,
         size: g.size,
         mass: props.mass,
     });

@@ -29,6 +29,7 @@ pub(super) fn register(r: &mut Registry<Session>) {
             ArgSpec::key("kind", ArgKind::Name, "`rigid` (clumps, the default) or `bonded` (clusters joined by `bond`: of the `grain template`s' fills, or of the file's own member spheres)").optional(),
             ArgSpec::key("bond", ArgKind::Name, "bond property of bonded grains (`bond property`)").optional(),
             ArgSpec::key("gap", ArgKind::Number(Dim::LENGTH), "bonded grains: bond members whose surfaces are at most this far apart").default("0 m"),
+            ArgSpec::key("fragments", ArgKind::Integer, super::sample::FRAGMENTS_DOC).optional(),
             ArgSpec::key("base", ArgKind::Vec3(Dim::LENGTH), "centre of the mould's floor").default("(0 m, 0 m, 0 m)"),
         ],
         run: load,

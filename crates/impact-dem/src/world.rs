@@ -504,6 +504,7 @@ impl World {
             // edited velocities that no ledger term records).
             self.force_stage(0.0)?;
             self.bond_stage(0.0)?; // stored bond loads, no increment: the state has not moved
+            self.accumulate_body_loads();
             self.forces_valid = true;
         }
         let bond = if self.bonded.set.is_empty() { 0.0 } else { self.bond_energy() };
@@ -694,7 +695,6 @@ impl World {
             crate::rolling::rolling_stage(&mut self.spheres, lists, &mut self.walls, step, touching);
         }
         self.mesh_wall_stage(dt)?;
-        self.accumulate_body_loads();
         if let Some(p) = self.stats.bad_pair {
             let (i, j) = (self.pairs.i[p] as usize, self.pairs.j[p] as usize);
             let s = &self.spheres;
@@ -820,6 +820,7 @@ impl World {
         let next_dt = self.refresh_neighbours(drift.max_disp2.sqrt(), wall_moved)?; // Verlet list, step check
         self.force_stage(dt)?; // contacts, walls, meshes: fixed-order reductions
         self.bond_stage(dt)?; // bonded pairs (left out of the pair list): bond + linear part, breaks
+        self.accumulate_body_loads(); // members' contact and bond loads summed on their bodies
         self.final_kick(dt)?; // second half kick, local damping on this step's unbalanced force
         crate::stage_timers::stage(3);
         crate::stage_timers::step_end();
@@ -862,6 +863,7 @@ impl World {
             // edited velocities that no ledger term records).
             self.force_stage(0.0)?;
             self.bond_stage(0.0)?; // stored bond loads, no increment: the state has not moved
+            self.accumulate_body_loads();
             self.forces_valid = true;
         }
         if self.settings.track_energy && !self.energy_started {

@@ -7,6 +7,7 @@
 pub mod compact;
 pub mod error;
 pub mod fill;
+pub mod fragment;
 pub mod gradation;
 mod hull;
 pub mod obj;
@@ -19,6 +20,7 @@ pub use compact::{
 };
 pub use error::GrainError;
 pub use fill::{FillParams, FillQuality, SphereFill, fill_mesh, fill_quality, grown_to_volume};
+pub use fragment::{FragmentedGrain, fragment_grain};
 pub use gradation::{Envelope, EnvelopeCheck, SieveTable, percent_passing, sample_sizes};
 pub use hull::convex_hull;
 pub use packing::{GrainPlacement, Packing, PackingParams, PackingTemplate, pack_cylinder, pack_grains};

@@ -1,6 +1,7 @@
-//! Parallel bonds inside the `World`: bond parameter sets, bonds between free spheres, the
-//! bond stage of the step (bond law plus the linear part of the bonded contact), breakage
-//! records, bond energy and the bonds' share of the critical time step.
+//! Parallel bonds inside the `World`: bond parameter sets, bonds between spheres (free, or
+//! members of different rigid bodies), the bond stage of the step (bond law plus the linear
+//! part of the bonded contact), breakage records, bond energy and the bonds' share of the
+//! critical time step.
 //!
 //! The PFC linear parallel bond is a linear contact in parallel with the bond. Here every
 //! bonded pair (intact or broken) is taken out of the ordinary pair list (see
@@ -144,10 +145,12 @@ impl World {
         self.bonded.set.params.get(id.0 as usize)
     }
 
-    /// Bonds free spheres `i` and `j` with parameters `params`, tagged with `grain` (or
+    /// Bonds spheres `i` and `j` with parameters `params`, tagged with `grain` (or
     /// [`NO_GRAIN`]); the pair's current overlap becomes its reference overlap. Returns the
-    /// bond's index. Body members cannot be bonded; a pair is bonded at most once. Bonding a pair
-    /// that is compressed in ordinary contact after the first step restarts the energy ledger.
+    /// bond's index. Either sphere may be free or a member of a rigid body (a fragment of a
+    /// breakable grain: the bond's loads on a member go to its body with the contacts'), but
+    /// not both of one body; a pair is bonded at most once. Bonding a pair that is compressed
+    /// in ordinary contact after the first step restarts the energy ledger.
     pub fn add_bond(&mut self, i: usize, j: usize, params: BondParamsId, grain: u32) -> DemResult<usize> {
         self.check_sphere(i)?;
         self.check_sphere(j)?;
@@ -158,10 +161,12 @@ impl World {
         if self.bonded.set.params.get(params.0 as usize).is_none() {
             return Err(DemError::UnknownId { what: "bond parameter set", index: params.0 as usize });
         }
-        for k in [i, j] {
-            if self.spheres.body[k] != NO_BODY {
-                return Err(invalid(format!("sphere {k} belongs to a rigid body; only free spheres are bonded")));
-            }
+        let (bi, bj) = (self.spheres.body[i], self.spheres.body[j]);
+        if bi != NO_BODY && bi == bj {
+            return Err(invalid(format!(
+                "spheres {i} and {j} are members of the same rigid body; a bond joins free spheres or members of \
+                 different bodies"
+            )));
         }
         let (a, b) = (i.min(j), i.max(j));
         if !self.bonded.index.insert((a as u32, b as u32)) {
@@ -401,10 +406,11 @@ impl World {
         too_deep.map_or(Ok(()), Err)
     }
 
-    /// Adds the bonded pairs' stiffness to the per-sphere sums of the critical time step:
-    /// translational `max(kn_b A, ks_b A)` plus the linear part's kn; rotational
-    /// `max(kn_b I, ks_b J) + max(ks_b A, ks) r^2` for intact bonds, `ks r^2` for broken ones.
-    pub(super) fn add_bond_stiffness(&self, kn_sum: &mut [f64], kr_sum: &mut [f64], hertz_only: &mut [bool]) {
+    /// Each bonded pair's springs on each of its two spheres, for the critical time step:
+    /// `add(sphere, springs)`. Intact bonds act in parallel with the linear part (normal
+    /// `kn + kn_b A`, shear `ks + ks_b A`, bending `kn_b I`, twist `ks_b J`); broken ones are
+    /// the linear part alone.
+    pub(super) fn for_each_bond_spring(&self, mut add: impl FnMut(usize, &BondSpring)) {
         let s = &self.spheres;
         let set = &self.bonded.set;
         let nm = self.materials.len();
@@ -413,21 +419,48 @@ impl World {
             let law = &self.laws[s.material[i].0 as usize * nm + s.material[j].0 as usize];
             let (ri, rj) = (s.radius[i], s.radius[j]);
             let consts = ContactConsts::new(law, ri * rj / (ri + rj), 1.0);
-            let dn = (ri + rj - (s.pos[i] - s.pos[j]).norm()).max(0.0);
-            let mut kt = normal_stiffness(&consts, dn.max(1e-3 * ri.min(rj)));
-            let mut ks = consts.c_kt;
-            let mut kr = 0.0;
+            let d = s.pos[i] - s.pos[j];
+            let dist = d.norm();
+            let dn = (ri + rj - dist).max(0.0);
+            let normal = if dist > 0.0 { d / dist } else { Vec3::z() };
+            let mut sp = BondSpring {
+                point: s.pos[j] + normal * (rj - 0.5 * dn),
+                normal,
+                kn: normal_stiffness(&consts, dn.max(1e-3 * ri.min(rj))),
+                ks: consts.c_kt,
+                bond: None,
+            };
             if !state.broken {
-                let k = set.params[set.kinds[b] as usize].stiffness(ri, rj);
-                kt += k.axial.max(k.shear);
-                ks = ks.max(k.shear);
-                kr = k.bending.max(k.twist);
+                sp.bond = Some(set.params[set.kinds[b] as usize].stiffness(ri, rj));
             }
-            for (x, r) in [(i, ri), (j, rj)] {
-                kn_sum[x] += kt;
-                kr_sum[x] += kr + ks * r * r;
-                hertz_only[x] = false;
-            }
+            add(i, &sp);
+            add(j, &sp);
+        }
+    }
+}
+
+/// One bonded pair's springs at its contact point, for the critical time step.
+pub(super) struct BondSpring {
+    /// Contact point: the middle of the overlap [m].
+    pub point: Vec3,
+    /// Unit normal along the line of centres (from the second sphere to the first).
+    pub normal: Vec3,
+    /// Linear part's normal stiffness [N/m].
+    pub kn: f64,
+    /// Linear part's shear stiffness [N/m].
+    pub ks: f64,
+    /// The intact bond's stiffnesses (none once broken).
+    pub bond: Option<crate::bond::BondStiffness>,
+}
+
+impl BondSpring {
+    /// On a free sphere of radius `r` [m]: translational `kn + max(kn_b A, ks_b A)` [N/m] and
+    /// rotational `max(kn_b I, ks_b J) + max(ks, ks_b A) r^2` [N m/rad] (the estimate the
+    /// bonded clusters have used since their first session).
+    pub fn on_free_sphere(&self, r: f64) -> (f64, f64) {
+        match &self.bond {
+            Some(k) => (self.kn + k.axial.max(k.shear), k.bending.max(k.twist) + self.ks.max(k.shear) * r * r),
+            None => (self.kn, self.ks * r * r),
         }
     }
 }

@@ -19,6 +19,7 @@ use nalgebra::{Matrix3, Matrix6, Vector6};
 
 use super::World;
 use crate::Vec3;
+use crate::bond::BondStiffness;
 use crate::contact::normal_stiffness;
 use crate::material::PairLaw;
 use crate::spheres::NO_BODY;
@@ -52,10 +53,18 @@ impl BodySprings {
 
     /// Adds a rolling spring `kr` [N m/rad] on the two bending axes across `n` (rotation only).
     fn add_rolling(&mut self, n: Vec3, kr: f64) {
+        self.add_rotational(n, kr, 0.0);
+    }
+
+    /// Adds rotational springs: `bending` [N m/rad] on the two axes across `n`, `twist`
+    /// [N m/rad] about `n` (a bond's moments; rotation only).
+    fn add_rotational(&mut self, n: Vec3, bending: f64, twist: f64) {
         let (t1, t2) = tangents(&n);
-        for t in [t1, t2] {
-            let g = Vector6::new(0.0, 0.0, 0.0, t.x, t.y, t.z);
-            self.k.ger(kr, &g, &g, 1.0);
+        for (t, k) in [(t1, bending), (t2, bending), (n, twist)] {
+            if k > 0.0 {
+                let g = Vector6::new(0.0, 0.0, 0.0, t.x, t.y, t.z);
+                self.k.ger(k, &g, &g, 1.0);
+            }
         }
     }
 }
@@ -183,10 +192,21 @@ impl World {
                 }
             }
         }
-        // Bonds join free spheres; on a body's member they count in its own sums, bounded
-        // below on the body's levers and added to its frequency (Weyl: the largest
-        // eigenvalue of a sum is at most the sum of the largest).
-        self.add_bond_stiffness(&mut kn_sum, &mut kr_sum, &mut hertz_only);
+        // Bonds count in a free sphere's own sums; on a body's member (a fragment of a
+        // breakable grain) they are springs of the body at the bond's contact point, as its
+        // contacts are, with the bond's bending and twisting springs on its rotation.
+        self.for_each_bond_spring(|x, sp| {
+            if let Some(b) = body_of(x) {
+                let k = sp.bond.unwrap_or(BondStiffness { axial: 0.0, shear: 0.0, twist: 0.0, bending: 0.0 });
+                springs[b].add(sp.point - centre(b), sp.normal, sp.kn + k.axial, sp.ks + k.shear);
+                springs[b].add_rotational(sp.normal, k.bending, k.twist);
+            } else {
+                let (kt, kr) = sp.on_free_sphere(s.radius[x]);
+                kn_sum[x] += kt;
+                kr_sum[x] += kr;
+                hertz_only[x] = false;
+            }
+        });
         let mut best = (f64::INFINITY, 0usize);
         // The resolved table when it is current (no map look-up per sphere).
         let nm = self.materials.len();
@@ -236,30 +256,21 @@ impl World {
             let moments = body.principal_inertia() * body.inertia_scale;
             let i_min = moments.min();
             let sp = &springs[b];
-            // Bonds on members, bounded on scalar levers (added to the contacts' frequency:
-            // Weyl, module doc); a body without contacts gets the first touch of one member
-            // with a contact of its own material, at its outermost point along the member's
-            // offset (normal spring through the centre: kn / M; two shear springs on the
-            // lever d + r: at most (2 ks / M + 2 ks (d + r)^2 / I_min), the trace bound).
-            let (mut kn, mut kr, mut touch) = (0.0, 0.0, 0.0f64);
-            for &m in &link.members {
-                let m = m as usize;
-                let d = (s.pos[m] - body.position).norm();
-                let lever = d + s.radius[m];
-                kn += kn_sum[m];
-                // kr_sum holds kt r^2 (a bond's moment stiffness too, over-counted
-                // harmlessly): scaled to the lever d + r.
-                kr += kn_sum[m] * d * d + kr_sum[m] * (lever / s.radius[m]).powi(2);
-                if sp.contacts == 0 && kn_sum[m] == 0.0 {
+            // A body without contacts or bonds gets the first touch of one member with a
+            // contact of its own material, at its outermost point along the member's offset
+            // (normal spring through the centre: kn / M; two shear springs on the lever
+            // d + r: at most (2 ks / M + 2 ks (d + r)^2 / I_min), the trace bound).
+            let mut touch = 0.0f64;
+            if sp.contacts == 0 {
+                for &m in &link.members {
+                    let m = m as usize;
+                    let lever = (s.pos[m] - body.position).norm() + s.radius[m];
                     if let Ok(PairLaw::Linear { kn: kl, ks, .. }) = self.pair_law(s.material[m], s.material[m]) {
                         touch = touch.max((kl + 2.0 * ks) / mass + 2.0 * ks * lever * lever / i_min);
                     }
                 }
             }
             let mut w2 = touch;
-            if kn > 0.0 {
-                w2 += kn / mass + kr / i_min;
-            }
             if sp.contacts > 0 {
                 let r = body.orientation.to_rotation_matrix();
                 let inv_sqrt = Vec3::new(1.0 / moments.x.sqrt(), 1.0 / moments.y.sqrt(), 1.0 / moments.z.sqrt());
