@@ -4,6 +4,8 @@
 //! under the resting hammer (statics, m g / k), the layout of `/drops/` after N drops, and a
 //! killed run keeping its completed drops.
 
+mod common;
+
 use impact::app::{self, Capture, RunOptions, Sink};
 use std::path::{Path, PathBuf};
 
@@ -193,19 +195,8 @@ fn a_grains_fragments_are_one_particle_of_the_coordination_number() {
            print \"bodies\", clump.count\n\
            drop hammer hammer plate plate height 10 mm time 20 ms\n\
            print \"survey\", drop.contacts, drop.coordination\n";
-    let dir = scratch("fragments", &[("main.impact", &main), ("face.obj", FACE_OBJ), ("ballast_01.obj", &mesh)]);
-    let capture = Capture::default();
-    let opts = RunOptions {
-        script: dir.join("main.impact"),
-        output: Some(dir.join("out.h5")),
-        threads: Some(1),
-        seed: None,
-        command_line: String::new(),
-    };
-    if let Err(e) = app::run(&opts, Sink::Capture(capture.clone())) {
-        panic!("{}\n{e}", capture.text());
-    }
-    let out = capture.text();
+    let files = [("main.impact", main.as_str()), ("face.obj", FACE_OBJ), ("ballast_01.obj", &mesh)];
+    let out = common::run_files("drops", "fragments", &files).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(numbers(&out, "bodies")[0], 5.0, "the plate and four fragments: {out}");
     let survey = numbers(&out, "survey");
     let (contacts, cn) = (survey[0], survey[1]);

@@ -164,7 +164,8 @@ fn the_bundled_sample_files_load() {
 /// grains become bonded clusters of the file's own member spheres at exactly the places the
 /// rigid clumps put them (the snapshot's sphere centres and radii equal to 1e-12 m), each
 /// grain's members joined by Table 2 parallel bonds, registered as session grains whose
-/// masses the member spheres carry (the member density).
+/// masses the member spheres carry (the member density); as `fragments 2`, two bonded clumps a
+/// grain hold the same spheres at the same places.
 #[test]
 fn a_sample_of_own_templates_loads_as_bonded_clusters_where_the_clumps_were() {
     let dir = scratch("bonded");
@@ -201,6 +202,31 @@ fn a_sample_of_own_templates_loads_as_bonded_clusters_where_the_clumps_were() {
     assert!(bonds >= grains, "at least a bond a grain ({bonds} bonds, {grains} grains)");
     let (gm, sm) = (get(&bonded, "/records/grain_mass")[0], get(&bonded, "/records/sphere_mass")[0]);
     assert!((gm - sm).abs() < 1e-9 * gm, "grain masses {gm} kg, member spheres {sm} kg");
+
+    // `fragments 2`: the same spheres at the same places (numbered fragment by fragment, so
+    // compared as sorted (x, y, z, r) rows), two rigid clumps a grain bonded across the cut,
+    // the grains' mesh masses as before.
+    let fragments = format!("{head}sample load \"s.h5\" material ballast kind bonded bond pb fragments 2\n{tail}");
+    let (frag, _) = run(&dir, "fragments.impact", &(fragments + "record clumps clump.count\n")).unwrap();
+    let rows = |d: &[(String, Vec<u64>)]| -> Vec<[f64; 4]> {
+        let (p, r) = (get(d, "positions"), get(d, "radii"));
+        let mut v: Vec<[f64; 4]> =
+            r.iter().enumerate().map(|(k, &r)| [p[3 * k], p[3 * k + 1], p[3 * k + 2], r]).collect();
+        v.sort_by(|a, b| {
+            a.iter().zip(b).map(|(x, y)| x.total_cmp(y)).find(|o| o.is_ne()).unwrap_or(std::cmp::Ordering::Equal)
+        });
+        v
+    };
+    let (a, b) = (rows(&rigid), rows(&frag));
+    assert_eq!(a.len(), b.len(), "same number of spheres");
+    let worst = a.iter().zip(&b).flat_map(|(x, y)| x.iter().zip(y).map(|(u, v)| (u - v).abs())).fold(0.0, f64::max);
+    assert!(worst < 1e-12, "fragment members moved by {worst:e} m");
+    assert_eq!(get(&frag, "/records/grains")[0], 89.0);
+    assert_eq!(get(&frag, "/records/clumps")[0], 2.0 * 89.0, "two clumps a grain");
+    let frag_bonds = get(&frag, "/records/bonds")[0];
+    assert!(frag_bonds >= grains && frag_bonds < bonds, "{frag_bonds} bonds across the cuts, {bonds} in the clusters");
+    let fm = get(&frag, "/records/grain_mass")[0];
+    assert!((fm - gm).abs() < 1e-12 * gm, "grain masses {fm} kg as fragments, {gm} kg as clusters");
 }
 
 /// `fill_volume 1` grows each grain's spheres to its mesh's volume, so the void ratio counted on

@@ -504,23 +504,14 @@ fn place(it: &mut Interp, st: &mut SampleState, p: Placement) -> Result<(), Runt
                     .add_clump(&clump, p.base + g.position, g.orientation, p.material)
                     .map_err(engine_error)?;
             }
-            GrainKind::Bonded { bond, gap } => {
+            GrainKind::Bonded { .. } | GrainKind::Fragments { .. } => {
                 let t = &st.record.templates[g.template];
                 let fill = impact_grains::SphereFill {
                     centres: t.centres.iter().map(|c| c * g.scale).collect(),
                     radii: t.radii.iter().map(|r| r * g.scale).collect(),
                     voxel_size: 0.0,
                 };
-                place_cluster(it, &clump.properties, &fill, g, (p, bond, gap))?
-            }
-            GrainKind::Fragments { bond, gap, count } => {
-                let t = &st.record.templates[g.template];
-                let fill = impact_grains::SphereFill {
-                    centres: t.centres.iter().map(|c| c * g.scale).collect(),
-                    radii: t.radii.iter().map(|r| r * g.scale).collect(),
-                    voxel_size: 0.0,
-                };
-                place_fragments(it, &clump.properties, &fill, g, (p, bond, gap, count))?
+                place_breakable(it, &clump.properties, &fill, g, p)?
             }
         }
         st.spheres.push(first..it.host.world.sphere_count());
@@ -531,55 +522,41 @@ fn place(it: &mut Interp, st: &mut SampleState, p: Placement) -> Result<(), Runt
     Ok(())
 }
 
-/// Places grain `g` as a bonded cluster of its members `fill` (mesh frame about the centroid,
-/// at the grain's scale): free spheres at the member density that gives the grain its mesh
-/// mass (`props`), joined by parallel bonds `bond` between members at most `gap` apart (as
-/// `grain create ... kind bonded`), and registered as a session grain (numbered in
-/// `/bonds/breaks`).
-fn place_cluster(
+/// Places grain `g` of a breakable kind from its members `fill` (mesh frame about the
+/// centroid, at the grain's scale; `props` the mesh's mass properties there), as `grain create`
+/// places it, and registers it as a session grain (numbered in `/bonds/breaks`): a bonded
+/// cluster (free spheres at the member density that gives the grain its mesh mass, bonded
+/// where at most `gap` apart) or bonded rigid fragments (`fragments N`).
+fn place_breakable(
     it: &mut Interp,
     props: &impact_dem::rigid::MassProperties,
     fill: &impact_grains::SphereFill,
     g: GrainPlacement,
-    (p, bond, gap): (Placement, impact_dem::BondParamsId, f64),
+    p: Placement,
 ) -> Result<(), RuntimeError> {
-    let cluster = impact_grains::BondedClusterTemplate::from_fill(props, fill, gap)
-        .map_err(|e| RuntimeError::new("impact::sample::generation", e.to_string()))?;
-    let id = it.host.grains.len() as u32;
-    let w = &mut it.host.world;
-    let first = w.sphere_count();
-    add_cluster(w, &cluster, (p.base + g.position, g.orientation), (p.material, bond), id)?;
-    let spheres = first..w.sphere_count();
-    it.host.grains.push(Grain {
-        template: format!("sample template {}", g.template + 1),
-        kind: p.kind,
-        body: None,
-        spheres,
-        bonds: cluster.bonds.len(),
-        size: g.size,
-        mass: props.mass,
-    });
-    Ok(())
-}
-
-/// Places grain `g` as `count` bonded rigid fragments of its members `fill` (mesh frame, at
-/// the grain's scale; `props` the mesh's mass properties there), as `grain create ... kind
-/// bonded fragments N`, registered as a session grain (numbered in `/bonds/breaks`).
-fn place_fragments(
-    it: &mut Interp,
-    props: &impact_dem::rigid::MassProperties,
-    fill: &impact_grains::SphereFill,
-    g: GrainPlacement,
-    (p, bond, gap, count): (Placement, impact_dem::BondParamsId, f64, u32),
-) -> Result<(), RuntimeError> {
-    let grid = impact_grains::PackingTemplate::UNION_GRID;
-    let cut = impact_grains::fragment_grain(props, fill, count as usize, gap, grid)
-        .map_err(|e| RuntimeError::new("impact::sample::generation", e.to_string()))?;
+    let generation = |e: impact_grains::GrainError| RuntimeError::new("impact::sample::generation", e.to_string());
     let id = it.host.grains.len() as u32;
     let w = &mut it.host.world;
     let first = w.sphere_count();
     let pose = (p.base + g.position, g.orientation);
-    let bonds = super::grain::add_fragments(w, &cut, props.centroid, pose, (p.material, bond), id)?;
+    let bonds = match p.kind {
+        GrainKind::Bonded { bond, gap } => {
+            let cluster = impact_grains::BondedClusterTemplate::from_fill(props, fill, gap).map_err(generation)?;
+            add_cluster(w, &cluster, pose, (p.material, bond), id)?;
+            cluster.bonds.len()
+        }
+        GrainKind::Fragments { bond, gap, count } => {
+            let grid = impact_grains::PackingTemplate::UNION_GRID;
+            let cut = impact_grains::fragment_grain(props, fill, count as usize, gap, grid).map_err(generation)?;
+            super::grain::add_fragments(w, &cut, props.centroid, pose, (p.material, bond), id)?
+        }
+        GrainKind::Rigid => {
+            return Err(RuntimeError::new(
+                "impact::sample::generation",
+                "a rigid grain is a clump, not a breakable grain",
+            ));
+        }
+    };
     let spheres = first..w.sphere_count();
     it.host.grains.push(Grain {
         template: format!("sample template {}", g.template + 1),
