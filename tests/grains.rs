@@ -125,6 +125,23 @@ print \"quality\", grain.sieve_size(\"b1\")
     }
 }
 
+/// `grain template ... fill_volume 1` grows the fill to the mesh's volume (the union of the
+/// spheres against the mesh's divergence-theorem volume, as `sample generate` grows its fills);
+/// out of (0, 2] it is refused at its key.
+#[test]
+fn a_grain_template_grown_to_the_mesh_volume() {
+    let grown = "grain template g mesh \"ballast_01.obj\" spheres 10 min_radius 2 mm fill_volume 1\n\
+                 grain template i mesh \"ballast_01.obj\" spheres 10 min_radius 2 mm\n\
+                 print \"grown and inscribed\", grain.volume_ratio(\"g\"), grain.volume_ratio(\"i\")\n";
+    let out = run("grown", grown).unwrap();
+    let r = numbers(&out, "grown and inscribed");
+    assert!((r[0] - 1.0).abs() < 5e-3, "grown to {} of the mesh's volume", r[0]);
+    assert!(r[1] < 0.9, "the inscribed fill holds {}", r[1]);
+    let err = run("grown_bad", "grain template g mesh \"ballast_01.obj\" spheres 10 min_radius 2 mm fill_volume 3\n")
+        .unwrap_err();
+    assert!(err.contains("impact::arg::range") && err.contains("fill volume"), "{err}");
+}
+
 /// The crushing example (bonds breaking, `bond_break` callbacks, /bonds/breaks) gives
 /// bitwise-identical datasets for 1, 2 and 4 threads.
 #[test]

@@ -220,6 +220,13 @@ pub(super) fn register(r: &mut Registry<Session>) {
             .default("0.5"),
             ArgSpec::key("resolution", ArgKind::Integer, "voxels along the longest side of the mesh's box (8 to 400)")
                 .default("64"),
+            ArgSpec::key(
+                "fill_volume",
+                ArgKind::Number(Dim::NONE),
+                "grow the spheres (radii times one factor) until their union has this many times the mesh's volume \
+                 (1: the mesh's, as `sample generate ... fill_volume 1`); default: the inscribed fill",
+            )
+            .optional(),
         ],
         run: grain_template,
     });
@@ -387,7 +394,14 @@ fn grain_template(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
         overlap: a.f64("overlap"),
         resolution: resolution as usize,
     };
-    let t = GrainTemplate::new(mesh, &params).map_err(|e| grain_error(e).at(a.command_span()))?;
+    let mut t = GrainTemplate::new(mesh, &params).map_err(|e| grain_error(e).at(a.command_span()))?;
+    if let Some(v) = a.opt_f64("fill_volume") {
+        t.grow_to_volume(v).map_err(|e| {
+            RuntimeError::new("impact::arg::range", e.to_string())
+                .at(a.span("fill_volume"))
+                .with_help("a fraction of the mesh's volume above 0 and at most 2 (1: the mesh's)")
+        })?;
+    }
     let q = &t.quality;
     let line = format!(
         "grain template {name}: {} spheres, volume ratio {:.3}, inertia ratios ({:.3}, {:.3}, {:.3}), sieve size {:.4} m",

@@ -119,6 +119,15 @@ impl GrainTemplate {
         Ok(GrainTemplate { mesh, fill, quality, unit_properties, sieve_size })
     }
 
+    /// Grows the fill (every radius times one factor, centres kept) until the union of its
+    /// spheres holds `target` times the mesh's volume ([`crate::grown_to_volume`], on the
+    /// sample generator's grid) and measures it again.
+    pub fn grow_to_volume(&mut self, target: f64) -> Result<(), GrainError> {
+        self.fill = crate::grown_to_volume(&self.mesh, &self.fill, target, crate::PackingTemplate::UNION_GRID)?;
+        self.quality = fill_quality(&self.mesh, &self.fill, UnionGrid::default())?;
+        Ok(())
+    }
+
     /// Scale factor that gives the grain sieve size `size` [m] [-].
     pub fn scale_for(&self, size: f64) -> Result<f64, GrainError> {
         positive("grain size", size)?;
