@@ -108,10 +108,11 @@ impl World {
     /// - a free sphere: `sqrt(m / sum kn)` and `sqrt(I / sum kt r^2)` over its current
     ///   contacts and bonds; without contacts, one contact with its own material (linear: its
     ///   kn; Hertz: the Rayleigh step `pi R sqrt(rho/G) / (0.1631 nu + 0.8766)`);
-    /// - a rigid body with contacts: `1 / omega_max`, the highest natural frequency of its six
-    ///   degrees of freedom on its contacts' normal and shear springs at their contact points
-    ///   (module doc), at its density-scaled inertia;
-    /// - a rigid body with members but no contact: `sqrt(M / sum kn)` and
+    /// - a rigid body with contacts or bonds: `1 / omega_max`, the highest natural frequency
+    ///   of its six degrees of freedom on its contacts' and bonds' normal and shear springs at
+    ///   their contact points and the bonds' bending and twisting springs (module doc), at its
+    ///   density-scaled inertia;
+    /// - a rigid body with members but no contact or bond: `sqrt(M / sum kn)` and
     ///   `sqrt(I_min / sum (kn d^2 + ks (d + r)^2))` for one contact of its own material on
     ///   each member (d: member centre to body centre), the worst levers a first touch can
     ///   have;
