@@ -269,25 +269,9 @@ fn energy_balance_closes_with_bonds_intact_and_breaking() {
 /// Bond states, loads and breaks are bitwise identical in rayon pools of 1, 2 and 4 threads.
 #[test]
 fn bonds_are_bitwise_identical_for_1_2_4_threads() {
-    let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        pool.install(|| {
-            let mut w = thrown_cluster(2e5);
-            w.cycle(3000).unwrap();
-            let mut bits: Vec<u64> = Vec::new();
-            for v in w.positions().iter().chain(w.velocities()).chain(w.angular_velocities()).chain(w.forces()) {
-                bits.extend(v.iter().map(|x| x.to_bits()));
-            }
-            for b in &w.bonds().breaks {
-                bits.extend([b.time.to_bits(), b.bond as u64, b.event.energy.to_bits()]);
-            }
-            bits.push(w.energy().bond.to_bits());
-            bits
-        })
-    };
-    let one = run(1);
+    let one = bonded_bits(1, || thrown_cluster(2e5), 3000);
     for n in [2, 4] {
-        assert!(one == run(n), "{n} threads differ from 1");
+        assert!(one == bonded_bits(n, || thrown_cluster(2e5), 3000), "{n} threads differ from 1");
     }
 }
 

@@ -83,3 +83,23 @@ pub fn lcg(seed: u64) -> impl FnMut() -> f64 {
         (s >> 11) as f64 / (1u64 << 53) as f64
     }
 }
+
+/// The bits of a bonded scene after `steps` steps of `scene()` in a rayon pool of `threads`:
+/// positions, velocities, spins, forces, every breakage (time, bond, energy) and the bond
+/// energy, for bitwise thread-count comparisons.
+pub fn bonded_bits(threads: usize, scene: fn() -> World, steps: u64) -> Vec<u64> {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    pool.install(|| {
+        let mut w = scene();
+        w.cycle(steps).unwrap();
+        let mut bits: Vec<u64> = Vec::new();
+        for v in w.positions().iter().chain(w.velocities()).chain(w.angular_velocities()).chain(w.forces()) {
+            bits.extend(v.iter().map(|x| x.to_bits()));
+        }
+        for b in &w.bonds().breaks {
+            bits.extend([b.time.to_bits(), b.bond as u64, b.event.energy.to_bits()]);
+        }
+        bits.push(w.energy().bond.to_bits());
+        bits
+    })
+}
