@@ -110,10 +110,9 @@ pub fn place_grain(session: &mut Session, grain: &NewGrain) -> Result<GrainId, R
         }
         GrainKind::Fragments { bond, gap, count } => {
             let props = template.mass_properties(scale, density);
-            let cut = impact_grains::fragment_grain(&props, &template.fill.scaled(scale), count as usize, gap, GRID)
-                .map_err(grain_error)?;
-            let bonds =
-                add_fragments(w, &cut, props.centroid, (grain.at, grain.rotation), (grain.material, bond), id.0)?;
+            let fill = template.fill.scaled(scale);
+            let cut = Fragmented { props: &props, fill: &fill, count, gap };
+            let bonds = add_fragments(w, &cut, (grain.at, grain.rotation), (grain.material, bond), id.0)?;
             (None, bonds, props.mass)
         }
     };
@@ -151,28 +150,42 @@ pub(super) fn add_cluster(
     Ok(())
 }
 
-/// The union quadrature of the fragments' mass properties (as the sample's grown fills').
-const GRID: impact_dem::rigid::UnionGrid = impact_grains::PackingTemplate::UNION_GRID;
+/// A grain to place as bonded rigid fragments: its solid's mass properties and its fill, in
+/// the mesh frame at the grain's scale, cut into `count` fragments bonded where at most `gap`
+/// [m] apart.
+pub(super) struct Fragmented<'a> {
+    /// Mass properties of the grain's solid (mass [kg], centroid [m], inertia [kg m^2]).
+    pub props: &'a impact_dem::rigid::MassProperties,
+    /// Its member spheres (centres and radii [m]).
+    pub fill: &'a impact_grains::SphereFill,
+    /// Fragments [-].
+    pub count: u32,
+    /// Bonding gap tolerance [m].
+    pub gap: f64,
+}
 
-/// Adds the fragments of `cut` (the grain frame, its mesh centroid at `centroid` [m]) to the
-/// world with that centroid at `at` [m] turned by `rotation`: each fragment a rigid clump of
-/// `material` (members in fragment-major order), the bonds across fragments joined by `bond`
-/// and numbered as grain `grain`. Returns the number of bonds.
+/// Cuts `grain` into its fragments (`impact_grains::fragment_grain`, on the sample
+/// generator's union grid) and adds them with the mesh centroid at `at` [m] turned by
+/// `rotation`: each fragment a rigid clump of `material` (members in fragment-major order),
+/// the bonds across fragments joined by `bond` and numbered as grain `id`. Returns the number
+/// of bonds.
 pub(super) fn add_fragments(
     w: &mut impact_dem::World,
-    cut: &impact_grains::FragmentedGrain,
-    centroid: Vec3,
+    grain: &Fragmented,
     (at, rotation): (Vec3, UnitQuaternion<f64>),
     (material, bond): (MaterialId, BondParamsId),
-    grain: u32,
+    id: u32,
 ) -> Result<usize, RuntimeError> {
+    let grid = impact_grains::PackingTemplate::UNION_GRID;
+    let cut = impact_grains::fragment_grain(grain.props, grain.fill, grain.count as usize, grain.gap, grid)
+        .map_err(grain_error)?;
     let first = w.sphere_count();
     for f in &cut.fragments {
-        let position = at + rotation * (f.properties.centroid - centroid);
+        let position = at + rotation * (f.properties.centroid - grain.props.centroid);
         w.add_clump(f, position, rotation, material).map_err(engine_error)?;
     }
     for &[a, b] in &cut.bonds {
-        w.add_bond(first + a as usize, first + b as usize, bond, grain).map_err(engine_error)?;
+        w.add_bond(first + a as usize, first + b as usize, bond, id).map_err(engine_error)?;
     }
     Ok(cut.bonds.len())
 }

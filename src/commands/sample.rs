@@ -405,11 +405,15 @@ pub(super) fn grain_kind(it: &Interp, a: &Args) -> Result<GrainKind, RuntimeErro
             match fragments {
                 None => Ok(GrainKind::Bonded { bond, gap }),
                 Some(n) if (1..=10_000).contains(&n) => Ok(GrainKind::Fragments { bond, gap, count: n as u32 }),
-                Some(n) => {
-                    Err(RuntimeError::new("impact::arg::range", format!("`fragments` must be at least 1, got {n}"))
-                        .at(a.span("fragments"))
-                        .with_help("2 or 3 rigid fragments a grain; as many as its spheres is the bonded cluster"))
-                }
+                Some(n) => Err(RuntimeError::new(
+                    "impact::arg::range",
+                    format!("`fragments` must be 1 to 10000 (at most the grain's spheres), got {n}"),
+                )
+                .at(a.span("fragments"))
+                .with_help(
+                    "5 fragments of a 10-sphere grain break between platens, 2 do not (docs/grains.md); as many as \
+                     its spheres is the bonded cluster",
+                )),
             }
         }
         other => Err(RuntimeError::new("impact::sample::kind", format!("unknown grain kind `{other}`"))
@@ -420,8 +424,8 @@ pub(super) fn grain_kind(it: &Interp, a: &Args) -> Result<GrainKind, RuntimeErro
 
 /// The `fragments` key of `sample generate`, `sample load` and `grain create`.
 pub(super) const FRAGMENTS_DOC: &str = "bonded grains as this many rigid fragments each (slabs of the member spheres \
-     across the grain's long axis, bonded where they touch): breakable at nearly the clumps' time step; default: \
-     every member a free sphere";
+     across the grain's long axis, bonded where they touch): breakable at 2-3 times the free spheres' time step; \
+     default: every member a free sphere";
 
 /// How `sample generate` or `sample load` adds the grains to the session's world.
 #[derive(Clone, Copy)]
@@ -546,9 +550,8 @@ fn place_breakable(
             cluster.bonds.len()
         }
         GrainKind::Fragments { bond, gap, count } => {
-            let grid = impact_grains::PackingTemplate::UNION_GRID;
-            let cut = impact_grains::fragment_grain(props, fill, count as usize, gap, grid).map_err(generation)?;
-            super::grain::add_fragments(w, &cut, props.centroid, pose, (p.material, bond), id)?
+            let cut = super::grain::Fragmented { props, fill, count, gap };
+            super::grain::add_fragments(w, &cut, pose, (p.material, bond), id)?
         }
         GrainKind::Rigid => {
             return Err(RuntimeError::new(
