@@ -3,18 +3,18 @@
 //! bond joins.
 //!
 //! Why fragments and not free bonded spheres: a bonded cluster of free members steps at the
-//! lightest member's `sqrt(m / k)` on its bonds and linear parts, five times shorter than the
-//! clumps' for the paper's ten-sphere grains (docs/validation.md), and each member is a body to
-//! integrate. A few rigid fragments per grain keep the clumps' step and cost nearly, and a grain
-//! can still break (its fragments' bonds) and deform (the bonds' compliance), as ballast grains
-//! split across their length under a hammer. With as many fragments as members it is the
-//! bonded cluster again.
+//! lightest member's `sqrt(m / k)` on its bonds and linear parts, and each member is a body to
+//! integrate. On the paper sample 2-5 fragments a grain step at 2-3 times the free members'
+//! step and cost 0.11-0.31 of them per simulated second (docs/grains.md, Fragments), and a
+//! grain can still break (its fragments' bonds) and deform (the bonds' compliance). With as
+//! many fragments as members it is the bonded cluster again.
 
 use impact_dem::rigid::{ClumpTemplate, MassProperties, UnionGrid, union_of_spheres_properties};
 use nalgebra::Vector3;
 
 use crate::error::GrainError;
 use crate::fill::SphereFill;
+use crate::template::count_pieces;
 
 /// A grain as rigid fragments to bond.
 #[derive(Debug, Clone, PartialEq)]
@@ -57,22 +57,20 @@ pub fn fragment_grain(
     }
     let group = slabs(props, fill, count)?;
     let members: Vec<Vec<usize>> = (0..count).map(|f| (0..n).filter(|&k| group[k] == f).collect()).collect();
-    let mut volumes = Vec::with_capacity(count);
     let mut unit = Vec::with_capacity(count);
     for m in &members {
         let centres: Vec<Vector3<f64>> = m.iter().map(|&k| fill.centres[k]).collect();
         let radii: Vec<f64> = m.iter().map(|&k| fill.radii[k]).collect();
         let p = union_of_spheres_properties(&centres, &radii, 1.0, grid)?;
-        volumes.push(p.volume);
         unit.push((centres, radii, p));
     }
-    let density = props.mass / volumes.iter().sum::<f64>();
+    let density = props.mass / unit.iter().map(|(_, _, p)| p.volume).sum::<f64>();
     let mut fragments = Vec::with_capacity(count);
     for (centres, radii, p) in unit {
         let scaled = MassProperties { mass: p.mass * density, inertia: p.inertia * density, ..p };
         fragments.push(ClumpTemplate::with_properties(&centres, &radii, scaled)?);
     }
-    // Fill index -> (fragment, position in the fragment-major order).
+    // Fill index -> position in the fragment-major order.
     let mut position = vec![0u32; n];
     for (k, &f) in members.iter().flatten().enumerate() {
         position[f] = k as u32;
@@ -85,12 +83,12 @@ pub fn fragment_grain(
             if group[i] != group[j] && (fill.centres[i] - fill.centres[j]).norm() <= reach {
                 let (a, b) = (position[i].min(position[j]), position[i].max(position[j]));
                 bonds.push([a, b]);
-                links.push((group[i], group[j]));
+                links.push([group[i] as u32, group[j] as u32]);
             }
         }
     }
     bonds.sort_unstable();
-    Ok(FragmentedGrain { fragments, members, bonds, pieces: components(count, &links) })
+    Ok(FragmentedGrain { fragments, members, bonds, pieces: count_pieces(count, &links) })
 }
 
 /// The fragment of each member: sorted by (position along the long axis, index), cut by the
@@ -121,23 +119,4 @@ fn slabs(props: &MassProperties, fill: &SphereFill, count: usize) -> Result<Vec<
         }
     }
     Ok(group)
-}
-
-/// Connected components of `count` nodes joined by `links`.
-fn components(count: usize, links: &[(usize, usize)]) -> usize {
-    let mut parent: Vec<usize> = (0..count).collect();
-    fn root(parent: &mut [usize], mut x: usize) -> usize {
-        while parent[x] != x {
-            parent[x] = parent[parent[x]];
-            x = parent[x];
-        }
-        x
-    }
-    for &(a, b) in links {
-        let (ra, rb) = (root(&mut parent, a), root(&mut parent, b));
-        if ra != rb {
-            parent[ra.max(rb)] = ra.min(rb);
-        }
-    }
-    (0..count).filter(|&x| root(&mut parent, x) == x).count()
 }

@@ -185,7 +185,7 @@ pub fn random_orientation(seed: u64) -> UnitQuaternion<f64> {
 }
 
 /// Connected components of the graph with `n` nodes and `edges` (union-find).
-fn count_pieces(n: usize, edges: &[[u32; 2]]) -> usize {
+pub(crate) fn count_pieces(n: usize, edges: &[[u32; 2]]) -> usize {
     let mut parent: Vec<usize> = (0..n).collect();
     fn root(parent: &mut [usize], mut i: usize) -> usize {
         while parent[i] != i {
