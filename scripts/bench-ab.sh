@@ -5,7 +5,7 @@
 # of the DEM stages"), so one run of each compares badly; alternated runs, read by their
 # fastest and median, do not. The two runs' results are also compared dataset by dataset
 # (bit for bit with h5py when it is installed, else as `impact dump` prints them).
-#   bash scripts/bench-ab.sh OLD_BINARY NEW_BINARY [drop1|rest|bonded|SCRIPT]
+#   bash scripts/bench-ab.sh OLD_BINARY NEW_BINARY [drop1|rest|bonded|fragments|SCRIPT]
 #   RUNS=8 THREADS=2 bash scripts/bench-ab.sh /tmp/impact_old target/perf/impact drop1
 # Cases: drop1 (default) is examples/paper/with_mat_h150.impact with one 15 ms drop and
 # full_drop.impact's three settling solves cut to 4,000 steps (about 10 s; a timing case, not
@@ -13,7 +13,8 @@
 # the first peak, which it never does in the paper cases); rest is 30,000
 # steps of the bundled paper sample at rest at the paper's stiffness in its mould (about 12 s);
 # bonded is 2,100 steps of the same grains as bonded clusters (Table 2's bonds, 15,877 of them;
-# about 12-15 s on one thread);
+# about 12-15 s on one thread); fragments is 2,000 steps of them as the paper cases' bonded
+# grains, 5 rigid fragments each at a tenth of Table 2's strength (13,484 bonds; about 10 s);
 # any other argument is a script path. Scratch copies are made beside the examples (hidden
 # files, removed on exit); results go to out/bench-ab/.
 set -euo pipefail
@@ -29,11 +30,12 @@ paper=examples/paper
 copies=()
 trap 'rm -f "${copies[@]}"' EXIT
 # The bundled paper sample in its mould at the paper's stiffness: FILE, local damping, step
-# safety, steps, and a `bond property` line (empty: rigid clumps; else bonded clusters). Three
+# safety, steps, a `bond property` line (empty: rigid clumps; else bonded) and the words after
+# `kind bonded bond ballast_bond` (empty: clusters of free spheres; `fragments N`). Three
 # records at the end give the bit-for-bit comparison below something to compare.
 mould_case() {
   local file=$1 damping=$2 safety=$3 steps=$4 bond=$5 kind=""
-  [ -n "$bond" ] && kind=" kind bonded bond ballast_bond"
+  [ -n "$bond" ] && kind=" kind bonded bond ballast_bond${6:+ $6}"
   {
     echo "set seed 11"
     echo "material ballast density 2700 kg/m^3 kn 0.52e8 N/m ks 0.26e8 N/m friction 0.85 damping $damping rolling_friction 0.1 rolling_damping 0.3"
@@ -69,6 +71,11 @@ case "$case_name" in
     script=$paper/.ab_bonded.impact
     copies+=("$script")
     mould_case "$script" 0.7 0.8 2100 "bond property ballast_bond kn 4.84e8 kPa/m ks 4.84e8 kPa/m tensile 842e3 kPa cohesion 842e3 kPa multiplier 0.5"
+    ;;
+  fragments)
+    script=$paper/.ab_fragments.impact
+    copies+=("$script")
+    mould_case "$script" 0.7 0.8 2000 "bond property ballast_bond kn 4.84e8 kPa/m ks 4.84e8 kPa/m tensile 84.2e3 kPa cohesion 84.2e3 kPa multiplier 0.5" "fragments 5"
     ;;
   *) script=$case_name ;;
 esac

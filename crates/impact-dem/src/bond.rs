@@ -133,6 +133,12 @@ impl BondParams {
         }
     }
 
+    /// The bond's disc and stiffnesses between spheres of radii `r1`, `r2` [m] in one value,
+    /// for an engine that holds them per bond (they change only with the radii).
+    pub fn shape(&self, r1: f64, r2: f64) -> BondShape {
+        BondShape { geometry: self.geometry(r1, r2), stiffness: self.stiffness(r1, r2) }
+    }
+
     /// Shear strength `tau_c = c - sigma tan(phi)` at normal stress `sigma` [Pa] (tension
     /// positive) [Pa].
     pub fn shear_strength(&self, sigma: f64) -> f64 {
@@ -176,6 +182,16 @@ pub struct BondStiffness {
     pub twist: f64,
     /// Bending `kn_b I` [N m/rad].
     pub bending: f64,
+}
+
+/// A bond's disc and stiffnesses between its two spheres ([`BondParams::shape`]): what
+/// [`update`] derives from the parameters and radii at every call, and [`update_shaped`] takes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BondShape {
+    /// The disc (radius [m], area [m^2], second and polar moments [m^4]).
+    pub geometry: BondGeometry,
+    /// Axial and shear [N/m], twisting and bending [N m/rad] stiffnesses.
+    pub stiffness: BondStiffness,
 }
 
 /// The stored loads of one parallel bond (the per-contact history the engine keeps).
@@ -363,18 +379,35 @@ pub struct BondUpdate {
 ///
 /// A broken bond, or a pair with coincident centres, returns zero loads and no event.
 pub fn update(state: &mut BondState, params: &BondParams, kin: &PairKinematics) -> BondUpdate {
+    let distance = (kin.centre2 - kin.centre1).norm();
+    update_shaped(state, params, &params.shape(kin.radius1, kin.radius2), kin, distance)
+}
+
+/// [`update`] with the bond's `shape` (`params.shape(radius1, radius2)`) and the distance
+/// between the centres `|centre2 - centre1|` [m] given: an engine holds the first per bond and
+/// has the second from the bonded pair's linear part. The same operations as [`update`], so the
+/// same bits.
+pub fn update_shaped(
+    state: &mut BondState,
+    params: &BondParams,
+    shape: &BondShape,
+    kin: &PairKinematics,
+    distance: f64,
+) -> BondUpdate {
     const NONE: BondUpdate = BondUpdate { loads: BondLoads::ZERO, broken: None };
     if state.broken {
         return NONE;
     }
-    let Some(n) = kin.normal() else {
+    // As `kin.normal()` and `kin.contact_point()`, on the one distance.
+    if distance <= 0.0 {
         return NONE;
-    };
+    }
+    let n = (kin.centre2 - kin.centre1) / distance;
     let dt = kin.dt;
     rotate_into_plane(state, &n, &(kin.angular_velocity1 + kin.angular_velocity2), dt);
 
-    let geometry = params.geometry(kin.radius1, kin.radius2);
-    let xc = kin.contact_point(&n);
+    let geometry = shape.geometry;
+    let xc = kin.centre1 + n * (kin.radius1 + 0.5 * (distance - kin.radius1 - kin.radius2));
     // Velocity of sphere 2's material point at the contact relative to sphere 1's.
     let v_rel = (kin.velocity2 + kin.angular_velocity2.cross(&(xc - kin.centre2)))
         - (kin.velocity1 + kin.angular_velocity1.cross(&(xc - kin.centre1)));
@@ -386,7 +419,7 @@ pub fn update(state: &mut BondState, params: &BondParams, kin: &PairKinematics) 
     let d_theta_t = wt * dt;
     let d_theta_b = (w_rel - n * wt) * dt;
 
-    let k = params.stiffness(kin.radius1, kin.radius2);
+    let k = shape.stiffness;
     state.normal_force += k.axial * d_un;
     state.shear_force -= d_us * k.shear;
     state.twisting_moment -= k.twist * d_theta_t;

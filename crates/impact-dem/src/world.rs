@@ -651,6 +651,7 @@ impl World {
     fn prepare(&mut self) -> DemResult<()> {
         if self.dirty {
             self.resolve_laws()?;
+            self.refresh_bond_constants(); // radii, masses or materials may have changed
             self.rebuild();
             let n = self.spheres.len();
             // A slot per sphere whether or not energy is tracked: the kicks write them in
@@ -980,7 +981,8 @@ impl World {
         // order as `kinetic_energy`, which it falls back to).
         let recorded = self.body_scratch.kinetic(&self.rigid, self.dt, kinetic(&self.spheres));
         let (kt, kr) = recorded.unwrap_or_else(|| self.kinetic_energy());
-        let bond = if self.bonded.set.is_empty() { 0.0 } else { self.bond_energy() };
+        // The step's bond stage summed it (`bond_energy` would give the same bits).
+        let bond = if self.bonded.set.is_empty() { 0.0 } else { self.bonded.stage_strain };
         self.energy.bond = bond;
         let e = &mut self.energy;
         // Only free spheres' terms: the kicks write no member's slot (a member's term was an

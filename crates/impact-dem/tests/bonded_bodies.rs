@@ -173,6 +173,10 @@ fn energy_balance_closes_for_bonded_clumps_intact_and_breaking() {
             assert!(e.bond_breakage > 0.0);
         }
         assert!(e.balance_error().abs() < 0.01, "strength {strength}: error {} ({e:?})", e.balance_error());
+        // The ledger takes the bond energy the bond stage summed; the bond store's own sum
+        // over the states (eq. 13, bond order) must give the same bits.
+        assert!(breaks || e.bond > 0.0, "strength {strength}: no bond energy");
+        assert_eq!(e.bond.to_bits(), w.bond_energy().to_bits(), "strength {strength}");
     }
 }
 

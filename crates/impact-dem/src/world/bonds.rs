@@ -25,7 +25,7 @@ use rayon::prelude::*;
 
 use super::World;
 use crate::Vec3;
-use crate::bond::{BondBreak, BondParams, BondSet, BreakRecord, PairKinematics, update};
+use crate::bond::{BondBreak, BondParams, BondSet, BondShape, BreakRecord, PairKinematics, update_shaped};
 use crate::contact::{ContactInput, ContactOutput, contact_force, normal_stiffness};
 use crate::error::{DemError, DemResult};
 use crate::material::ContactConsts;
@@ -97,6 +97,18 @@ struct BondedOut {
     active: bool,
     /// Overlap beyond the reference of the linear part [m] (0 when apart).
     dn: f64,
+    /// The intact bond's strain energy after the step (eq. 13), when energy is tracked [J].
+    bond_strain: f64,
+}
+
+/// A bonded pair's spheres and their separation this step.
+struct PairSeparation {
+    i: usize,
+    j: usize,
+    /// `pos_i - pos_j` [m].
+    d: Vec3,
+    /// `|d|` [m].
+    dist: f64,
 }
 
 /// The bonded contacts: the bond store plus the linear part of each bonded pair.
@@ -108,6 +120,14 @@ pub(crate) struct BondedContacts {
     reference: Vec<f64>,
     /// Linear part's shear state of each bonded pair [N] (linear) or [m] (Hertz).
     shear: Vec<Vec3>,
+    /// Each bonded pair's contact-law constants, from its spheres' radii, masses and
+    /// materials: made when the scene changes (`World::prepare`), not every step.
+    consts: Vec<ContactConsts>,
+    /// Each bond's disc and stiffnesses, from its spheres' radii (made with `consts`).
+    shapes: Vec<BondShape>,
+    /// The intact bonds' strain energy summed in bond order by the last bond stage, when
+    /// energy is tracked [J].
+    pub stage_strain: f64,
     out: Vec<BondedOut>,
     /// Breakage of each bond during the last stage (scratch).
     events: Vec<Option<BondBreak>>,
@@ -311,6 +331,25 @@ impl World {
         self.bonded.set.strain_energy(|i| r[i as usize])
     }
 
+    /// Makes each bond's constant parts (its linear part's contact constants and its disc)
+    /// from the spheres' radii, masses and materials, as the bond stage used to every step.
+    pub(super) fn refresh_bond_constants(&mut self) {
+        let s = &self.spheres;
+        let nm = self.materials.len();
+        let c = &mut self.bonded;
+        let set = &c.set;
+        c.consts.clear();
+        c.shapes.clear();
+        for (b, &[i, j]) in set.pairs.iter().enumerate() {
+            let [i, j] = [i as usize, j as usize];
+            let law = &self.laws[s.material[i].0 as usize * nm + s.material[j].0 as usize];
+            let (ri, rj) = (s.radius[i], s.radius[j]);
+            let (mi, mj) = (s.mass[i], s.mass[j]);
+            c.consts.push(ContactConsts::new(law, ri * rj / (ri + rj), mi * mj / (mi + mj)));
+            c.shapes.push(set.params[set.kinds[b] as usize].shape(ri, rj));
+        }
+    }
+
     /// The bond stage: every bonded pair's linear part and intact bond from the positions
     /// (full step) and mid-step velocities, increments over `dt` [s] (0 re-evaluates the
     /// stored loads without advancing them); loads added in bond order, breakages recorded.
@@ -324,14 +363,18 @@ impl World {
         if nb == 0 {
             return Ok(());
         }
+        if c.consts.len() != nb {
+            self.refresh_bond_constants();
+        }
+        let c = &mut self.bonded;
         c.out.resize(nb, BondedOut::default());
         c.events.resize(nb, None);
         let s = &self.spheres;
-        let laws = &self.laws;
-        let nm = self.materials.len();
         let time = self.time;
+        let energy = self.settings.track_energy;
         let set = &mut c.set;
         let (pairs, kinds, params) = (&set.pairs, &set.kinds, &set.params);
+        let (consts, shapes) = (&c.consts, &c.shapes);
         set.states
             .par_iter_mut()
             .zip(c.reference.par_iter_mut())
@@ -341,29 +384,31 @@ impl World {
             .enumerate()
             .for_each(|(b, ((((state, reference), shear), out), event))| {
                 let [i, j] = pairs[b].map(|k| k as usize);
-                let law = &laws[s.material[i].0 as usize * nm + s.material[j].0 as usize];
-                let (ri, rj) = (s.radius[i], s.radius[j]);
-                let (mi, mj) = (s.mass[i], s.mass[j]);
-                let consts = ContactConsts::new(law, ri * rj / (ri + rj), mi * mj / (mi + mj));
-                *out = linear_part(s, i, j, &consts, reference, shear, state.broken, dt);
+                let d = s.pos[i] - s.pos[j];
+                // One distance for both parts (|pos_j - pos_i| is |d| to the bit).
+                let sep = PairSeparation { i, j, d, dist: d.norm() };
+                *out = linear_part(s, &sep, &consts[b], (reference, shear), state.broken, dt);
                 let p = &params[kinds[b] as usize];
                 let kin = PairKinematics {
                     centre1: s.pos[i],
                     centre2: s.pos[j],
-                    radius1: ri,
-                    radius2: rj,
+                    radius1: s.radius[i],
+                    radius2: s.radius[j],
                     velocity1: s.vel[i],
                     velocity2: s.vel[j],
                     angular_velocity1: s.omega[i],
                     angular_velocity2: s.omega[j],
                     dt,
                 };
-                let u = update(state, p, &kin);
+                let u = update_shaped(state, p, &shapes[b], &kin, sep.dist);
                 if !state.broken {
                     out.f += u.loads.force1;
                     out.t1 += u.loads.moment1;
                     out.t2 += u.loads.moment2;
                     out.active = true;
+                    if energy {
+                        out.bond_strain = state.strain_energy(p, &shapes[b].geometry);
+                    }
                 }
                 *event = u.broken;
             });
@@ -384,7 +429,12 @@ impl World {
         let st = &mut self.stats;
         let ratio = self.settings.max_overlap_ratio;
         let mut too_deep = None;
+        let mut strain = 0.0;
         for (b, o) in c.out.iter().enumerate() {
+            // The ledger's bond energy, as `BondSet::strain_energy` sums it.
+            if !set.states[b].broken {
+                strain += o.bond_strain;
+            }
             let [i, j] = set.pairs[b].map(|k| k as usize);
             s.force[i] += o.f;
             s.force[j] -= o.f;
@@ -403,6 +453,7 @@ impl World {
             }
             st.max_overlap = st.max_overlap.max(o.dn);
         }
+        c.stage_strain = strain;
         too_deep.map_or(Ok(()), Err)
     }
 
@@ -467,19 +518,17 @@ impl BondSpring {
 
 /// The linear part of bonded pair (i, j): the pair's law on `overlap - reference`, lever arms
 /// from the real overlap. Drops the reference of a broken bond once the surfaces separate.
-#[allow(clippy::too_many_arguments)]
+/// `history` is the pair's reference overlap [m] and shear state.
 fn linear_part(
     s: &crate::spheres::SphereSet,
-    i: usize,
-    j: usize,
+    sep: &PairSeparation,
     consts: &ContactConsts,
-    reference: &mut f64,
-    shear: &mut Vec3,
+    history: (&mut f64, &mut Vec3),
     broken: bool,
     dt: f64,
 ) -> BondedOut {
-    let d = s.pos[i] - s.pos[j];
-    let dist = d.norm();
+    let (reference, shear) = history;
+    let PairSeparation { i, j, d, dist } = *sep;
     let (ri, rj) = (s.radius[i], s.radius[j]);
     let overlap = ri + rj - dist;
     if broken && overlap < 0.0 {
@@ -503,5 +552,6 @@ fn linear_part(
         strain: o.strain,
         active: true,
         dn,
+        bond_strain: 0.0,
     }
 }
