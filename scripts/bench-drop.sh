@@ -3,6 +3,7 @@
 # under 15 minutes on 2 cores) or its reduced size (about a minute), docs/validation.md, Speed.
 #   bash scripts/bench-drop.sh            # full: examples/paper/with_mat_h150.impact
 #   bash scripts/bench-drop.sh reduced    # examples/paper/bench_reduced.impact (150 mm, 2 drops)
+#   bash scripts/bench-drop.sh bonded     # examples/paper/with_mat_h150_bonded.impact (hours)
 # Prints wall and CPU time and the per-drop lines; results in out/bench-drop-<size>.h5.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -11,7 +12,8 @@ threads=${THREADS:-2}
 case "$size" in
   full) script=examples/paper/with_mat_h150.impact ;;
   reduced) script=examples/paper/bench_reduced.impact ;;
-  *) echo "usage: $0 [full|reduced]" >&2; exit 2 ;;
+  bonded) script=examples/paper/with_mat_h150_bonded.impact ;;
+  *) echo "usage: $0 [full|reduced|bonded]" >&2; exit 2 ;;
 esac
 bash scripts/setup.sh
 # The profile of scripts/run-example.sh (fat LTO, one codegen unit: about 0.9x the time of
