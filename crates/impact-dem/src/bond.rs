@@ -2,7 +2,8 @@
 //! geometry, incremental force/moment update, peak stresses, breakage and strain energy.
 //!
 //! Pure and allocation-free: the engine keeps one [`BondState`] per bonded contact and calls
-//! [`update`] once per step with the pair's kinematics. The bond acts in parallel with the
+//! [`update`] once per step with the pair's kinematics ([`update_shaped`] when it holds the
+//! bond's [`BondShape`] and the centres' distance already). The bond acts in parallel with the
 //! ordinary contact law (computed elsewhere); once broken it carries nothing and only the
 //! contact law remains.
 //!
@@ -296,16 +297,11 @@ pub struct PairKinematics {
 }
 
 impl PairKinematics {
-    /// Unit contact normal from sphere 1 to sphere 2 (None when the centres coincide).
-    pub fn normal(&self) -> Option<Vector3<f64>> {
-        (self.centre2 - self.centre1).try_normalize(0.0)
-    }
-
-    /// The contact point: on the line of centres, in the middle of the gap (or overlap)
-    /// between the two surfaces [m].
-    pub fn contact_point(&self, normal: &Vector3<f64>) -> Vector3<f64> {
-        let d = (self.centre2 - self.centre1).norm();
-        let gap = d - self.radius1 - self.radius2;
+    /// The contact point: on the line of centres (unit `normal` from sphere 1 to sphere 2,
+    /// centres `distance` [m] apart), in the middle of the gap (or overlap) between the two
+    /// surfaces [m].
+    pub fn contact_point(&self, normal: &Vector3<f64>, distance: f64) -> Vector3<f64> {
+        let gap = distance - self.radius1 - self.radius2;
         self.centre1 + normal * (self.radius1 + 0.5 * gap)
     }
 }
@@ -398,7 +394,7 @@ pub fn update_shaped(
     if state.broken {
         return NONE;
     }
-    // As `kin.normal()` and `kin.contact_point()`, on the one distance.
+    // Coincident centres define no normal.
     if distance <= 0.0 {
         return NONE;
     }
@@ -406,8 +402,8 @@ pub fn update_shaped(
     let dt = kin.dt;
     rotate_into_plane(state, &n, &(kin.angular_velocity1 + kin.angular_velocity2), dt);
 
-    let geometry = shape.geometry;
-    let xc = kin.centre1 + n * (kin.radius1 + 0.5 * (distance - kin.radius1 - kin.radius2));
+    let geometry = &shape.geometry;
+    let xc = kin.contact_point(&n, distance);
     // Velocity of sphere 2's material point at the contact relative to sphere 1's.
     let v_rel = (kin.velocity2 + kin.angular_velocity2.cross(&(xc - kin.centre2)))
         - (kin.velocity1 + kin.angular_velocity1.cross(&(xc - kin.centre1)));
@@ -425,7 +421,7 @@ pub fn update_shaped(
     state.twisting_moment -= k.twist * d_theta_t;
     state.bending_moment -= d_theta_b * k.bending;
 
-    let s = state.stresses(params, &geometry);
+    let s = state.stresses(params, geometry);
     let event = if s.tensile >= params.tensile_strength {
         Some((BreakMode::Tension, s.tensile, params.tensile_strength))
     } else {
@@ -433,7 +429,7 @@ pub fn update_shaped(
         (s.shear >= tau_c).then_some((BreakMode::Shear, s.shear, tau_c))
     };
     if let Some((mode, stress, strength)) = event {
-        let energy = state.strain_energy(params, &geometry);
+        let energy = state.strain_energy(params, geometry);
         state.clear();
         state.broken = true;
         return BondUpdate {
