@@ -49,7 +49,7 @@ use impact_lang::RuntimeError;
 use std::collections::BTreeMap;
 
 /// The constitutive part of a zone material, as declared.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug, PartialEq)]
 pub enum ZoneModelSpec {
     /// Linear elastic.
     Elastic,
@@ -67,7 +67,7 @@ pub enum ZoneModelSpec {
 }
 
 /// A zone material as declared by `zone material` (built into a solver material per mesh).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Debug, PartialEq)]
 pub struct ZoneMaterialSpec {
     /// Name.
     pub name: String,
@@ -109,7 +109,7 @@ pub fn damping_from(local: Option<f64>, ratio: Option<f64>, frequency: Option<f6
 }
 
 /// A layer declared by `layer`, stacked bottom-up.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Debug, PartialEq)]
 pub struct LayerDecl {
     /// Layer name.
     pub name: String,
@@ -122,6 +122,7 @@ pub struct LayerDecl {
 }
 
 /// The built zone model and what the commands attached to it.
+#[derive(serde::Serialize, serde::Deserialize)]
 pub struct ZoneBody {
     /// The solver model.
     pub model: ContinuumModel,
@@ -192,6 +193,7 @@ impl ZoneBody {
 }
 
 /// The membrane and its standing internal pressure.
+#[derive(serde::Serialize, serde::Deserialize)]
 pub struct MembraneBody {
     /// The solver membrane.
     pub membrane: Membrane,
@@ -200,7 +202,7 @@ pub struct MembraneBody {
 }
 
 /// Everything continuum a session holds.
-#[derive(Default)]
+#[derive(serde::Serialize, serde::Deserialize, Default)]
 pub struct Zones {
     /// Zone materials by name.
     pub materials: BTreeMap<String, ZoneMaterialSpec>,
@@ -220,7 +222,7 @@ pub struct Zones {
 
 /// One exchange window: the continuum has advanced from `start` across the window under the
 /// mean contact forces of the previous one; the DEM takes `left` more steps across it.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug, Default)]
 struct Window {
     /// Time the window opened at [s].
     start: f64,
@@ -229,7 +231,7 @@ struct Window {
 }
 
 /// The continuum surface a coupled wall follows.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Debug, PartialEq)]
 pub enum CoupledSurface {
     /// A face set of the zone model (its quads split into two triangles each).
     ZoneFaces(String),
@@ -238,7 +240,7 @@ pub enum CoupledSurface {
 }
 
 /// A deformable DEM wall glued to a continuum surface: wall vertex k is gridpoint `nodes[k]`.
-#[derive(Clone, Debug)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Debug)]
 pub struct Coupling {
     /// The deformable wall in the DEM world.
     pub wall: WallId,

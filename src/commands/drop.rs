@@ -161,6 +161,7 @@ fn last_record(s: &Session) -> DropRecord {
 }
 
 /// The parsed arguments of one `drop`.
+#[derive(serde::Serialize, serde::Deserialize)]
 struct DropSpec {
     hammer: BodyId,
     plate: BodyId,
@@ -174,6 +175,7 @@ struct DropSpec {
 }
 
 /// When a drop ends.
+#[derive(serde::Serialize, serde::Deserialize)]
 struct EndRule {
     /// Fixed duration [s], replacing the settle test.
     fixed: Option<f64>,
@@ -412,6 +414,7 @@ fn drop(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
 }
 
 /// Extremes of one drop's samples.
+#[derive(serde::Serialize, serde::Deserialize)]
 struct DropPeaks {
     /// Peak impact force, filtered if a filter is set [N].
     force: f64,
@@ -587,6 +590,7 @@ fn write_drop(it: &mut Interp, record: &DropRecord) -> Result<(), RuntimeError> 
         probe_values.push((format!("drops/{}", p.name), x, units));
     }
     let s = &mut it.host;
+    s.drops.probe_values.push(probe_values.clone());
     let Some(out) = s.results.as_mut() else { return Ok(()) };
     let write = |e: crate::output::OutputError| err("impact::output::write", e.to_string());
     for (name, v, unit) in record.datasets() {

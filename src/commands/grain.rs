@@ -17,11 +17,11 @@ use std::ops::Range;
 type Interp = Interpreter<Session>;
 
 /// Index of a placed grain in `Session::grains` (0-based; scripts see it 1-based).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub struct GrainId(pub u32);
 
 /// How a grain is built from its template.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub enum GrainKind {
     /// An unbreakable clump: the template's spheres on one rigid body with the mesh's mass
     /// and inertia.
@@ -66,7 +66,7 @@ pub struct NewGrain<'a> {
 }
 
 /// A placed grain.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct Grain {
     /// Its template's name.
     pub template: String,

@@ -10,6 +10,7 @@ pub mod grain;
 mod history;
 mod material;
 mod model;
+mod model_io;
 mod sample;
 mod sample_io;
 mod snapshot;
@@ -37,6 +38,7 @@ pub fn registry() -> Registry<Session> {
     zone::register(&mut r);
     sample::register(&mut r);
     sample_io::register(&mut r);
+    model_io::register(&mut r);
     drop::register(&mut r);
     snapshot::register(&mut r);
     r.add_event("cycle", "after every step of `cycle` and `solve`; the function gets the step count");
@@ -84,6 +86,9 @@ pub const ENGINE_CODES: &[(&str, &str)] = &[
     ("impact::history::duplicate", "a history name used twice"),
     ("impact::history::not_number", "a history expression that is not a number"),
     ("impact::history::units_changed", "a history or record whose unit changed between samples"),
+    ("impact::model::after_drops", "`model restore` in a run that has dropped already (restore first)"),
+    ("impact::model::encode", "the model could not be encoded for `model save`"),
+    ("impact::model::file", "a model file that cannot be written or read, or was written by another build's layout"),
     ("impact::output::name", "a name that cannot name an HDF5 dataset"),
     ("impact::output::write", "the results file could not be written"),
     ("impact::sample::exists", "`sample generate` ran already (one sample per run)"),

@@ -25,6 +25,7 @@ type Interp = Interpreter<Session>;
 const PRESSURE: Dim = Dim([-1, 1, -2, 0]);
 
 /// The generated sample the `sample.*` functions report on.
+#[derive(serde::Serialize, serde::Deserialize)]
 pub struct SampleState {
     /// Centre of the mould's floor [m].
     pub base: Vec3,
@@ -428,7 +429,7 @@ pub(super) const FRAGMENTS_DOC: &str = "bonded grains as this many rigid fragmen
      default: every member a free sphere";
 
 /// How `sample generate` or `sample load` adds the grains to the session's world.
-#[derive(Clone, Copy)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy)]
 pub(super) struct Placement {
     /// Rigid clumps or bonded clusters.
     pub kind: GrainKind,

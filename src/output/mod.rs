@@ -1,6 +1,7 @@
 //! HDF5 results: the file a run writes incrementally, and a text digest of any results file.
 
 mod digest;
+pub mod model_file;
 pub mod sample_file;
 pub mod schema;
 pub mod snapshot;

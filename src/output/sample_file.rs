@@ -14,7 +14,7 @@ pub const FORMAT: &str = "impact-sample";
 pub const FORMAT_VERSION: &str = "1";
 
 /// Everything a session needs to place a generated sample again.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct SampleRecord {
     /// The grain templates (mesh volume, inertia and sphere fill, per unit scale).
     pub templates: Vec<PackingTemplate>,

@@ -9,7 +9,7 @@
 use impact_dem::{PairContactForce, Vec3, World};
 
 /// One touching pair of the survey.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct SurveyContact {
     /// Sphere indices (0-based, i < j).
     pub i: u32,
@@ -21,7 +21,7 @@ pub struct SurveyContact {
 }
 
 /// What the survey found.
-#[derive(Debug, Clone, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Default)]
 pub struct ContactSurvey {
     /// Touching pairs in (i, j) order.
     pub contacts: Vec<SurveyContact>,

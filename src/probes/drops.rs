@@ -7,7 +7,7 @@ use crate::output::schema;
 use impact_dem::EnergyLedger;
 
 /// State before the first drop that every drop is measured against.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct DropReference {
     /// Plate centre height [m].
     pub plate_z: f64,
@@ -18,7 +18,7 @@ pub struct DropReference {
 }
 
 /// Energy terms of one drop in the paper's names (eq. 9-16), all [J] except the error.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, Default, PartialEq)]
 pub struct DropEnergy {
     /// Work supplied during the drop: the hammer's kinetic energy when released at contact plus
     /// the work of gravity and walls over the drop [J].
@@ -44,7 +44,7 @@ pub struct DropEnergy {
 
 /// The session's energy at one instant: the DEM ledger, the continuum's damping and the
 /// session-wide balance (grains and zones together).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, Default, PartialEq)]
 pub struct EnergyState {
     /// The DEM ledger.
     pub dem: EnergyLedger,
@@ -77,7 +77,7 @@ impl DropEnergy {
 }
 
 /// Everything measured for one drop.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, Default, PartialEq)]
 pub struct DropRecord {
     /// Drop height h_d [m].
     pub height: f64,
@@ -161,7 +161,7 @@ impl DropRecord {
 }
 
 /// The samples of one drop's time histories, written to `/histories/<name>/` at its end.
-#[derive(Debug, Clone, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Default)]
 pub struct DropSamples {
     /// Sample times [s].
     pub time: Vec<f64>,
@@ -195,7 +195,7 @@ impl DropSamples {
 }
 
 /// The drops of a run so far.
-#[derive(Debug, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Default)]
 pub struct DropSeries {
     /// Taken at the start of the first drop.
     pub reference: Option<DropReference>,
@@ -207,6 +207,9 @@ pub struct DropSeries {
     pub survey: ContactSurvey,
     /// Hammer centre height over the plate centre at the first release (where it touches) [m].
     pub hammer_offset: Option<f64>,
+    /// The user probes' values of each completed drop: dataset name, value [unit], unit
+    /// (kept so that `model restore` writes them with the drops' records).
+    pub probe_values: Vec<Vec<(String, f64, String)>>,
 }
 
 /// A user probe (`drop probe NAME EXPR`): an expression evaluated at the end of every drop and

@@ -9,7 +9,7 @@ use std::f64::consts::PI;
 pub const MAX_ORDER: usize = 16;
 
 /// A filter that cannot be designed from the given parameters.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FilterError {
     #[error("Butterworth order must be between 1 and {MAX_ORDER}, got {order}")]
     Order { order: usize },
@@ -26,7 +26,7 @@ pub enum FilterError {
 
 /// One second-order (or first-order, when `b2 = a2 = 0`) section, normalised so `a0 = 1`:
 /// `H(z) = (b0 + b1 z^-1 + b2 z^-2) / (1 + a1 z^-1 + a2 z^-2)`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct Biquad {
     pub b0: f64,
     pub b1: f64,
@@ -69,7 +69,7 @@ impl Biquad {
 /// exactly at the cutoff (prewarping puts the analog cutoff where the digital one must be).
 /// The digital magnitude is `1/sqrt(1 + (tan(pi f/fs) / tan(pi fc/fs))^(2n))`, which is the
 /// analog `1/sqrt(1 + (f/fc)^(2n))` for `f << fs`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct Butterworth {
     order: usize,
     /// Cutoff (-3 dB) frequency [Hz].
@@ -207,7 +207,7 @@ fn run(s: &Biquad, y: &mut [f64], mut state: [f64; 2]) {
 
 /// The causal filter with its state kept between samples; [`ButterworthStream::push`] allocates
 /// nothing, so it may sit in a time-step loop.
-#[derive(Debug, Clone)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone)]
 pub struct ButterworthStream {
     sections: Vec<Biquad>,
     state: Vec<[f64; 2]>,

@@ -18,7 +18,7 @@ pub const SECTORS: usize = 16;
 pub const BANDS: [&str; 3] = ["bottom", "middle", "top"];
 
 /// Where the outline is measured: the sample's vertical axis and its ballast height.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct Outline {
     /// Axis position in the horizontal plane (x, y) [m].
     pub axis: [f64; 2],

@@ -13,7 +13,7 @@ pub type FacetId = usize;
 pub const OUTSIDE_TOLERANCE: f64 = 0.05;
 
 /// Shape-function weights of a point on a facet.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug, PartialEq)]
 pub struct FacetWeights {
     /// Node ids (the first `count` are valid).
     pub nodes: [u32; 4],

@@ -4,7 +4,7 @@
 /// Energy terms of a continuum body [J]. Work terms are trapezoidal sums of force times
 /// displacement increment, consistent with the central-difference scheme, so the balance of an
 /// elastic undamped body closes to round-off (kinetic energy is `1/2 m v(n-1/2).v(n+1/2)`).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug, Default, PartialEq)]
 pub struct ContinuumEnergy {
     /// Kinetic energy at the current step [J].
     pub kinetic: f64,

@@ -6,7 +6,7 @@ use nalgebra::Matrix3;
 use rayon::prelude::*;
 
 /// Nodal state, one entry per gridpoint.
-#[derive(Clone, Debug, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Debug, Default)]
 pub(crate) struct GridpointSet {
     /// Current position x(n) [m].
     pub position: Vec<Vec3>,
@@ -47,7 +47,7 @@ pub(crate) struct GridpointSet {
 }
 
 /// Per-node result of one update (computed in parallel, applied in node order).
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug, Default)]
 struct NodeUpdate {
     v: Vec3,
     dx: Vec3,
@@ -64,7 +64,7 @@ struct NodeUpdate {
 }
 
 /// Energy sums of one nodal update [J].
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug, Default)]
 pub(crate) struct NodeEnergy {
     pub kinetic: f64,
     pub w_applied: f64,

@@ -43,7 +43,7 @@ pub fn gauss_points() -> [[f64; 3]; 8] {
 }
 
 /// Geometry of one zone at its current (or reference) configuration.
-#[derive(Clone, Copy, Debug)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug)]
 pub struct HexGeometry {
     /// Spatial gradients dN_a/dx_j at each Gauss point: grad[g][a] [1/m].
     pub grad: [[Vec3; 8]; 8],

@@ -6,7 +6,7 @@ use crate::tensor::Sym3;
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
 /// Isotropic elastic moduli.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug, PartialEq)]
 pub struct Moduli {
     /// Bulk modulus K [Pa].
     pub bulk: f64,
@@ -37,7 +37,7 @@ impl Moduli {
 }
 
 /// Plastic state of one integration point.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug, Default, PartialEq)]
 pub struct PlasticState {
     /// Accumulated plastic shear strain measure (sum of |deps_p1 - deps_p3|) [-].
     pub plastic_shear_strain: f64,
@@ -59,10 +59,43 @@ pub trait Constitutive: Send + Sync + std::fmt::Debug {
     fn update_stress(&self, stress: &mut Sym3, strain_inc: &Sym3, state: &mut PlasticState) -> f64;
     /// Short name for output.
     fn name(&self) -> &'static str;
+    /// The model as a saved value (`model save`): a boxed model is written as this enum.
+    fn saved(&self) -> SavedModel;
+}
+
+/// The constitutive models a model file can hold, by value.
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug, PartialEq)]
+pub enum SavedModel {
+    Elastic(LinearElastic),
+    MohrCoulomb(MohrCoulomb),
+}
+
+impl SavedModel {
+    /// The model boxed again.
+    pub fn into_box(self) -> Box<dyn Constitutive> {
+        match self {
+            SavedModel::Elastic(m) => Box::new(m),
+            SavedModel::MohrCoulomb(m) => Box::new(m),
+        }
+    }
+}
+
+/// Serde for a boxed model through [`SavedModel`] (`#[serde(with = ...)]`).
+mod boxed_model {
+    use super::{Constitutive, SavedModel};
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(m: &Box<dyn Constitutive>, s: S) -> Result<S::Ok, S::Error> {
+        m.saved().serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Box<dyn Constitutive>, D::Error> {
+        SavedModel::deserialize(d).map(SavedModel::into_box)
+    }
 }
 
 /// Linear isotropic elasticity (incremental form; exact for small strain).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug, PartialEq)]
 pub struct LinearElastic {
     /// Elastic moduli.
     pub moduli: Moduli,
@@ -105,13 +138,16 @@ impl Constitutive for LinearElastic {
     fn name(&self) -> &'static str {
         "elastic"
     }
+    fn saved(&self) -> SavedModel {
+        SavedModel::Elastic(*self)
+    }
 }
 
 /// Mohr-Coulomb elastic-perfectly plastic model with tension cut-off and non-associated flow
 /// (dilation angle psi), return mapping in principal stresses as in FLAC's implementation:
 /// shear yield `f_s = s1 - s3 N_phi + 2 c sqrt(N_phi)`, tension `f_t = sigma_t - s3`,
 /// flow potentials `g_s = s1 - s3 N_psi`, `g_t = -s3`; s1 <= s2 <= s3 (compression negative).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug, PartialEq)]
 pub struct MohrCoulomb {
     /// Elastic moduli.
     pub moduli: Moduli,
@@ -303,6 +339,9 @@ impl Constitutive for MohrCoulomb {
     fn name(&self) -> &'static str {
         "mohr-coulomb"
     }
+    fn saved(&self) -> SavedModel {
+        SavedModel::MohrCoulomb(*self)
+    }
 }
 
 /// Smallest and largest principal values of a symmetric tensor (closed form, trigonometric).
@@ -325,7 +364,7 @@ fn principal_extremes(s: &Sym3) -> (f64, f64) {
 
 /// Rayleigh damping `C = alpha M + beta K`, applied per zone (mass part at the nodes,
 /// stiffness part as a viscous stress `beta C : strain_rate`).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug, PartialEq)]
 pub struct Rayleigh {
     /// Mass-proportional coefficient alpha [1/s].
     pub alpha: f64,
@@ -355,7 +394,7 @@ impl Rayleigh {
 }
 
 /// Damping of a zone material.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug, Default, PartialEq)]
 pub struct ZoneDamping {
     /// FLAC-style local damping coefficient alpha [-] (0: none) on the material's nodes:
     /// `F_d = -alpha |F_unbal| sign(v)` per degree of freedom.
@@ -376,13 +415,14 @@ impl ZoneDamping {
 }
 
 /// A zone material: density, constitutive model and damping.
-#[derive(Debug)]
+#[derive(serde::Serialize, serde::Deserialize, Debug)]
 pub struct ZoneMaterial {
     /// Name (for messages and output).
     pub name: String,
     /// Mass density [kg/m^3].
     pub density: f64,
     /// Constitutive model.
+    #[serde(with = "boxed_model")]
     pub model: Box<dyn Constitutive>,
     /// Damping.
     pub damping: ZoneDamping,

@@ -15,7 +15,7 @@ use rayon::prelude::*;
 const TRIANGLE_TASK: usize = 1024;
 
 /// Membrane material (the paper's Table 3: 7 mm, 34.65 MPa, 0.42, 1060 kg/m^3).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug, PartialEq)]
 pub struct MembraneMaterial {
     /// Thickness [m].
     pub thickness: f64,
@@ -53,7 +53,7 @@ impl MembraneMaterial {
 }
 
 /// Membrane settings.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug, PartialEq)]
 pub struct MembraneSettings {
     /// Gravitational acceleration [m/s^2].
     pub gravity: Vec3,
@@ -70,7 +70,7 @@ impl Default for MembraneSettings {
 }
 
 /// Reference data of one triangle.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug, Default)]
 struct TriRef {
     /// Reference area [m^2].
     area: f64,
@@ -79,7 +79,7 @@ struct TriRef {
 }
 
 /// The membrane.
-#[derive(Debug)]
+#[derive(serde::Serialize, serde::Deserialize, Debug)]
 pub struct Membrane {
     grid: GridpointSet,
     triangles: Vec<[u32; 3]>,

@@ -17,7 +17,7 @@ pub const HEX_FACES: [[usize; 4]; 6] = [
 ];
 
 /// A hexahedral mesh: nodes, zones (8 node ids, material index) and named face sets.
-#[derive(Clone, Debug, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Debug, Default)]
 pub struct HexMesh {
     /// Node positions [m].
     pub nodes: Vec<Vec3>,
@@ -30,7 +30,7 @@ pub struct HexMesh {
 }
 
 /// One layer of a cylinder, stacked bottom-up.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Debug, PartialEq)]
 pub struct LayerSpec {
     /// Layer name (face sets `side_<name>` and `interface_<below>_<name>` use it).
     pub name: String,
@@ -43,7 +43,7 @@ pub struct LayerSpec {
 }
 
 /// A layered cylinder with its axis along +z, base at z = `base_z`.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Debug, PartialEq)]
 pub struct CylinderSpec {
     /// Radius [m].
     pub radius: f64,

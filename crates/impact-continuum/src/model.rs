@@ -18,7 +18,7 @@ use rayon::prelude::*;
 use std::collections::BTreeMap;
 
 /// Global settings of a model.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug, PartialEq)]
 pub struct ModelSettings {
     /// Gravitational acceleration [m/s^2].
     pub gravity: Vec3,
@@ -38,7 +38,7 @@ impl Default for ModelSettings {
 }
 
 /// How zones are integrated. Neither locks volumetrically.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug, PartialEq)]
 pub enum Integration {
     /// 2x2x2 Gauss points with mean dilatation (B-bar): no hourglass modes; 8 stress points.
     BBar,
@@ -52,7 +52,7 @@ pub enum Integration {
 }
 
 /// Support conditions for a face set.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug, PartialEq)]
 pub enum Support {
     /// All three velocity components fixed at zero.
     Fixed,
@@ -66,7 +66,7 @@ pub enum Support {
 }
 
 /// A boundary face of a zone: 4 node ids counter-clockwise around the outward normal.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug, PartialEq)]
 pub struct BoundaryFace {
     /// Node ids.
     pub nodes: [u32; 4],
@@ -77,7 +77,7 @@ pub struct BoundaryFace {
 }
 
 /// A face set as a triangulated surface (see [`ContinuumModel::face_set_surface`]).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Debug, PartialEq)]
 pub struct SurfaceMesh {
     /// Global node ids of the surface's vertices, sorted.
     pub nodes: Vec<u32>,
@@ -88,7 +88,7 @@ pub struct SurfaceMesh {
 }
 
 /// A face on a quiet (Lysmer-Kuhlemeyer viscous) boundary.
-#[derive(Clone, Copy, Debug)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug)]
 struct QuietFace {
     face: u32,
     /// rho Cp [kg/(m^2 s)].
@@ -98,7 +98,7 @@ struct QuietFace {
 }
 
 /// The hexahedral continuum model.
-#[derive(Debug)]
+#[derive(serde::Serialize, serde::Deserialize, Debug)]
 pub struct ContinuumModel {
     grid: GridpointSet,
     zone_nodes: Vec<[u32; 8]>,

@@ -4,7 +4,7 @@ use nalgebra::Matrix3;
 
 /// A symmetric 3x3 tensor stored as [xx, yy, zz, xy, yz, zx] (tensor, not engineering, shear).
 /// Used for stress [Pa] and strain [-]; sign convention: tension positive.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug, Default, PartialEq)]
 pub struct Sym3(pub [f64; 6]);
 
 impl Sym3 {

@@ -33,7 +33,7 @@ pub(crate) struct ZoneStep<'a> {
 
 /// A zone's Flanagan-Belytschko hourglass shape vectors and the sum of its squared uniform
 /// gradients [1/m^2] (the stiffness scale), fixed for a small-strain zone.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug, Default)]
 pub(crate) struct HourglassBasis {
     /// gamma[alpha][a] [-].
     pub gamma: [[f64; 8]; 4],
@@ -49,7 +49,7 @@ impl HourglassBasis {
 }
 
 /// Per-zone per-step energy increments [J] (summed in zone order).
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug, Default)]
 pub(crate) struct ZoneEnergy {
     pub stress_work: f64,
     pub viscous: f64,
@@ -58,7 +58,7 @@ pub(crate) struct ZoneEnergy {
 }
 
 /// Per-zone mechanical state.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug, Default)]
 pub(crate) struct ZoneState {
     /// Stress at each Gauss point [Pa].
     pub stress: [Sym3; 8],

@@ -11,7 +11,7 @@ use crate::walls::WallShape;
 use crate::world::World;
 
 /// One sphere of a LIGGGHTS `atom_style granular` data file.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct DataAtom {
     /// Atom id.
     pub id: u64,
@@ -67,7 +67,7 @@ pub fn parse_liggghts_data(text: &str, path: &str) -> DemResult<Vec<DataAtom>> {
 }
 
 /// Contact model of the benchmark run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BenchModel {
     /// Hertz-Mindlin with tangential history (LIGGGHTS' scene).
     Hertz,
@@ -77,7 +77,7 @@ pub enum BenchModel {
 }
 
 /// Benchmark options.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct BenchOptions {
     /// Steps to run.
     pub steps: u64,
@@ -94,7 +94,7 @@ impl Default for BenchOptions {
 }
 
 /// What a benchmark run measured.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct BenchReport {
     /// Steps run.
     pub steps: u64,

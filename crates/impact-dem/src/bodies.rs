@@ -28,7 +28,7 @@ const BODY_TASK: usize = 64;
 const MEMBER_TASK: usize = 1024;
 
 /// Dynamics of one body of the World (indexed like `World::body_link`).
-#[derive(Debug, Clone)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone)]
 pub(crate) struct RigidSlot {
     /// The body (state at the time levels documented in `rigid`).
     pub body: RigidBody,
@@ -45,7 +45,7 @@ pub(crate) struct RigidSlot {
 }
 
 /// Per-step energy of all bodies.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, Default)]
 pub(crate) struct BodyEnergy {
     /// Gravity work M g . dx of this step [J].
     pub gravity_work: f64,
@@ -102,7 +102,7 @@ impl RigidSlot {
 }
 
 /// Scratch of the body stages, one entry per body (resized when bodies are added).
-#[derive(Debug, Clone, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Default)]
 pub(crate) struct BodyScratch {
     /// Each body's energy terms of this step (summed in body order).
     energy: Vec<BodyEnergy>,
@@ -263,7 +263,7 @@ fn sync_riding_meshes(rigid: &[Option<RigidSlot>], walls: &mut [Wall]) {
 }
 
 /// A member sphere's kinematics from its body.
-#[derive(Debug, Clone, Copy)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy)]
 pub(crate) struct MemberState {
     /// Centre [m].
     pub pos: Vec3,

@@ -38,7 +38,7 @@ pub enum BondError {
 }
 
 /// Parameters of a linear parallel bond.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct BondParams {
     /// Normal stiffness per unit area `kn_b` [Pa/m].
     pub normal_stiffness: f64,
@@ -152,7 +152,7 @@ impl BondParams {
 }
 
 /// Geometry of the circular bond cross-section.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct BondGeometry {
     /// Bond radius `R_b` [m].
     pub radius: f64,
@@ -173,7 +173,7 @@ impl BondGeometry {
 }
 
 /// The four stiffnesses of a bond.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct BondStiffness {
     /// Axial `kn_b A` [N/m].
     pub axial: f64,
@@ -187,7 +187,7 @@ pub struct BondStiffness {
 
 /// A bond's disc and stiffnesses between its two spheres ([`BondParams::shape`]): what
 /// [`update`] derives from the parameters and radii at every call, and [`update_shaped`] takes.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct BondShape {
     /// The disc (radius [m], area [m^2], second and polar moments [m^4]).
     pub geometry: BondGeometry,
@@ -196,7 +196,7 @@ pub struct BondShape {
 }
 
 /// The stored loads of one parallel bond (the per-contact history the engine keeps).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct BondState {
     /// Normal force, positive in compression [N].
     pub normal_force: f64,
@@ -261,7 +261,7 @@ impl BondState {
 }
 
 /// Peak stresses of a bond.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct BondStresses {
     /// Maximum normal stress, tension positive [Pa].
     pub tensile: f64,
@@ -274,7 +274,7 @@ pub struct BondStresses {
 /// Centres are at time `t`; velocities are the mid-step (`t - dt/2` or `t + dt/2`) values of
 /// the central-difference scheme, whichever the engine integrates with: the increments are
 /// `velocity * dt`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct PairKinematics {
     /// Centre of sphere 1 [m].
     pub centre1: Vector3<f64>,
@@ -307,7 +307,7 @@ impl PairKinematics {
 }
 
 /// Why a bond broke.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum BreakMode {
     /// `sigma >= sigma_c`.
     Tension,
@@ -316,7 +316,7 @@ pub enum BreakMode {
 }
 
 /// A bond breakage during an [`update`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct BondBreak {
     /// Tension or shear.
     pub mode: BreakMode,
@@ -331,7 +331,7 @@ pub struct BondBreak {
 }
 
 /// Loads a bond applies to its two spheres this step.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct BondLoads {
     /// Force on sphere 1 [N].
     pub force1: Vector3<f64>,
@@ -354,7 +354,7 @@ impl BondLoads {
 }
 
 /// What one [`update`] produced.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct BondUpdate {
     /// Loads on the two spheres (zero if the bond is or just became broken).
     pub loads: BondLoads,
@@ -486,7 +486,7 @@ fn rotate_into_plane(state: &mut BondState, n: &Vector3<f64>, spin_sum: &Vector3
 }
 
 /// A recorded bond breakage: the event plus when, which bond, which spheres and grain.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct BreakRecord {
     /// Simulation time of the step [s].
     pub time: f64,
@@ -503,7 +503,7 @@ pub struct BreakRecord {
 /// All parallel bonds of a model in flat arrays (one entry per bond, in creation order), with
 /// the per-step scratch: the engine calls [`compute`](Self::compute) then
 /// [`scatter`](Self::scatter) each step.
-#[derive(Debug, Clone, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Default)]
 pub struct BondSet {
     /// Bonded sphere indices `[i, j]` (sphere 1 = i, sphere 2 = j).
     pub pairs: Vec<[u32; 2]>,

@@ -5,7 +5,7 @@ use crate::Vec3;
 use crate::material::ContactConsts;
 
 /// Kinematics of one touching contact, measured on body i relative to body j.
-#[derive(Debug, Clone, Copy)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy)]
 pub(crate) struct ContactInput {
     /// Unit normal from j to i [-].
     pub n: Vec3,
@@ -19,7 +19,7 @@ pub(crate) struct ContactInput {
 
 /// Result of one contact: force on i (j gets the opposite), `n x Ft` for the torques, and the
 /// energy dissipated during this step.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, Default)]
 pub(crate) struct ContactOutput {
     /// Force on i [N].
     pub f: Vec3,
@@ -35,7 +35,7 @@ pub(crate) struct ContactOutput {
 
 /// Roots of the overlap the Hertz law needs: sqrt(dn) [m^0.5] and dn^(1/4) [m^0.25]
 /// (the pair stage computes them for a whole chunk in one vector loop).
-#[derive(Debug, Clone, Copy)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy)]
 pub(crate) struct Roots {
     pub sq: f64,
     pub qd: f64,

@@ -29,7 +29,7 @@ use crate::world::World;
 pub const DEFORMABLE_SMOOTH_ANGLE: f64 = 30.0 * std::f64::consts::PI / 180.0;
 
 /// Vertex loads and motion of one deformable wall.
-#[derive(Debug, Clone, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Default)]
 pub(crate) struct DeformableState {
     /// Forces on the vertices from the last force stage [N].
     forces: Vec<Vec3>,

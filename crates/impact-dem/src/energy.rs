@@ -3,7 +3,7 @@
 //! the balance error.
 
 /// Energy terms [J]. Accumulated terms grow from the moment the ledger was (re)started.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, Default, PartialEq)]
 pub struct EnergyLedger {
     /// Work of gravity on the spheres, sum of m g . dx [J].
     pub work_gravity: f64,

@@ -21,7 +21,7 @@ use crate::walls::Wall;
 pub(crate) const CHUNK: usize = 2048;
 
 /// Totals of one force evaluation.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, Default, PartialEq)]
 pub(crate) struct ForceStats {
     /// Touching sphere-sphere contacts.
     pub pair_contacts: usize,
@@ -77,7 +77,7 @@ impl ForceStats {
 }
 
 /// Which optional statistics the caller needs (they cost time in the hot loop).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct Want {
     /// Slip, dashpot and strain energy sums.
     pub energy: bool,
@@ -87,7 +87,7 @@ pub(crate) struct Want {
 
 /// Hot per-sphere data of the pair loop packed in one record (one or two cache lines per
 /// sphere instead of four arrays), refreshed at the start of each force stage.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, Default)]
 pub(crate) struct Hot {
     x: Vec3,
     r: f64,
@@ -146,6 +146,7 @@ pub(crate) struct ForceCtx<'a> {
     pub dt: f64,
 }
 
+#[derive(serde::Serialize, serde::Deserialize)]
 struct WallEval {
     out: ContactOutput,
     cri: f64,
@@ -173,7 +174,7 @@ fn eval_wall(ctx: &ForceCtx, wc: &WallContacts, k: usize, shear: &mut Vec3) -> O
 }
 
 /// Per-step scalars of the force stage.
-#[derive(Debug, Clone, Copy)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy)]
 pub(crate) struct StepInputs {
     /// Gravity [m/s^2].
     pub gravity: Vec3,
@@ -281,8 +282,9 @@ const SUB: usize = LANES;
 /// The touching pairs of one sub-range in lane form. A first branch-free pass over the
 /// sub-range finds them (in pair order), vector loops take the distance terms, and the
 /// gather, the lane kernel and the scatter then run only over touching pairs.
-#[derive(Debug, Clone, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Default)]
 pub(crate) struct ChunkScratch {
+    #[serde(skip)]
     lanes: Box<Lanes>,
     /// Indices of the partition's touching pairs this step, in pair order (when recorded).
     touching: Vec<u32>,
@@ -770,7 +772,7 @@ fn pair_stage(
 }
 
 /// Reusable buffers of the force stage.
-#[derive(Debug, Default, Clone)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Default, Clone)]
 pub(crate) struct ForceScratch {
     hot: Vec<Hot>,
     /// `hot` was written by the drift of this step (then the force stage skips its refresh).

@@ -10,7 +10,7 @@ use crate::material::MaterialId;
 use crate::world::World;
 
 /// Region the sphere centres are drawn in (spheres lie wholly inside it).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub enum Region {
     /// Axis-aligned box between `min` and `max` [m].
     Box {
@@ -41,7 +41,7 @@ impl Region {
 }
 
 /// How many spheres to make.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub enum Amount {
     /// Exactly this many spheres.
     Count(usize),
@@ -50,7 +50,7 @@ pub enum Amount {
 }
 
 /// A generation request.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct GenerateSpec {
     /// Where.
     pub region: Region,

@@ -24,7 +24,7 @@ pub(crate) fn sgn(x: f64) -> f64 {
 }
 
 /// Outputs of the first half kick.
-#[derive(Debug, Clone, Copy)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy)]
 pub(crate) struct DriftOutcome {
     /// Largest squared displacement of a sphere since the last rebuild [m^2].
     pub max_disp2: f64,
@@ -84,7 +84,7 @@ pub(crate) fn kick_drift(
 }
 
 /// Per-step inputs of the drift.
-#[derive(Debug, Clone, Copy)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy)]
 pub(crate) struct DriftStep {
     /// Time step [s].
     pub dt: f64,

@@ -3,11 +3,11 @@
 use crate::error::{DemError, DemResult};
 
 /// Index of a material in the `World`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct MaterialId(pub u16);
 
 /// Bulk and contact properties of one material.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct Material {
     /// Density [kg/m^3].
     pub density: f64,
@@ -94,7 +94,7 @@ impl Material {
 }
 
 /// Rolling resistance of a linear law: coefficient mu_r and dashpot ratio (`rolling` module).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Default)]
 pub struct RollingLaw {
     /// Rolling resistance coefficient mu_r [-], 0 = none: moment cap mu_r R* Fn.
     pub friction: f64,
@@ -103,7 +103,7 @@ pub struct RollingLaw {
 }
 
 /// Which contact law a material pair uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ModelKind {
     /// PFC linear: kn*overlap, incremental shear, Coulomb slip, optional dashpots.
     Linear,
@@ -112,7 +112,7 @@ pub enum ModelKind {
 }
 
 /// Resolved parameters of the contact law between two materials.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub enum PairLaw {
     /// PFC linear model.
     Linear {
@@ -197,7 +197,7 @@ pub fn hertz_damping_factor(restitution: f64) -> f64 {
 
 /// Per-contact constants, computed when a pair enters the neighbour list so the hot loop
 /// does no mixing. Meaning depends on `kind`; see `ContactConsts::new`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct ContactConsts {
     /// 0 = linear, 1 = Hertz.
     pub kind: u8,

@@ -13,7 +13,7 @@ use crate::trimesh::MeshContactBatch;
 use crate::walls::{Wall, WallShape};
 
 /// Persistent tangential state of one sphere-mesh contact.
-#[derive(Debug, Clone, Copy)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy)]
 pub(crate) struct MeshHistory {
     /// Sphere index.
     sphere: u32,
@@ -30,7 +30,7 @@ pub(crate) struct MeshHistory {
 }
 
 /// Contact state of one mesh wall.
-#[derive(Debug, Clone, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Default)]
 pub(crate) struct MeshWallState {
     /// Index of the wall in `World::walls`.
     pub wall: u16,
@@ -108,7 +108,7 @@ pub(crate) struct MeshStageCtx<'a> {
 }
 
 /// First mesh contact above its overlap bound.
-#[derive(Debug, Clone, Copy)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy)]
 pub(crate) struct MeshOverlap {
     pub sphere: usize,
     pub wall: usize,

@@ -4,7 +4,7 @@
 use crate::Vec3;
 
 /// Cell grid over the spheres' bounding box, rebuilt at each neighbour-list rebuild.
-#[derive(Debug, Default, Clone)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Default, Clone)]
 pub(crate) struct CellGrid {
     origin: Vec3,
     inv_h: f64,

@@ -11,7 +11,7 @@ use crate::spheres::{NO_BODY, SphereSet};
 use crate::walls::Wall;
 
 /// Sphere-sphere candidate pairs (within the skin), sorted by (i, j) with i < j.
-#[derive(Debug, Default, Clone)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Default, Clone)]
 pub(crate) struct PairStore {
     pub i: Vec<u32>,
     pub j: Vec<u32>,
@@ -41,7 +41,7 @@ pub(crate) struct PairStore {
 }
 
 /// Candidate pairs of one block of spheres.
-#[derive(Debug, Default, Clone)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Default, Clone)]
 struct SearchBlock {
     i: Vec<u32>,
     j: Vec<u32>,
@@ -198,7 +198,7 @@ impl PairStore {
 }
 
 /// Result of one sphere-wall contact in the parallel path.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, Default)]
 pub(crate) struct WallResult {
     /// Force on the sphere [N].
     pub f: Vec3,
@@ -215,7 +215,7 @@ pub(crate) struct WallResult {
 }
 
 /// Sphere-wall candidate contacts sorted by (sphere, wall, feature).
-#[derive(Debug, Default, Clone)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Default, Clone)]
 pub(crate) struct WallContacts {
     pub sphere: Vec<u32>,
     pub wall: Vec<u16>,

@@ -56,7 +56,7 @@ fn check_finite(what: &'static str, v: &Vector3<f64>) -> Result<(), RigidError> 
 }
 
 /// Mass properties of a body in the frame it was described in (a template's input frame).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct MassProperties {
     /// Mass [kg].
     pub mass: f64,
@@ -69,7 +69,7 @@ pub struct MassProperties {
 }
 
 /// Principal moments and axes of an inertia tensor.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct PrincipalInertia {
     /// Principal moments, ascending [kg m^2].
     pub moments: Vector3<f64>,
@@ -122,7 +122,7 @@ pub fn principal_inertia(inertia: &Matrix3<f64>) -> Result<PrincipalInertia, Rig
 }
 
 /// Which degrees of freedom move. `true` = free. Components are world axes x, y, z.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq)]
 pub struct DofMask {
     /// Translation along world x, y, z is free.
     pub translation: [bool; 3],
@@ -144,7 +144,7 @@ impl Default for DofMask {
 }
 
 /// A rigid body: a clump, a hammer, a plate.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct RigidBody {
     /// Mass [kg].
     mass: f64,
@@ -185,7 +185,7 @@ pub struct RigidBody {
 }
 
 /// Kinetic energies of a body [J].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct KineticEnergy {
     /// Translational kinetic energy [J].
     pub translational: f64,
@@ -475,7 +475,7 @@ pub(crate) fn sin_cos_small(x: f64) -> (f64, f64) {
 }
 
 /// Grid resolution for the union-of-spheres integral.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq)]
 pub struct UnionGrid {
     /// Columns along the longer side of the template's bounding box in the x-y plane [-];
     /// the other side gets proportionally many. Error falls roughly as n^-1.5 (about 1e-4
@@ -625,7 +625,7 @@ fn check_members(centres: &[Vector3<f64>], radii: &[f64]) -> Result<(), RigidErr
 }
 
 /// A clump template: member spheres in the body (principal) frame plus mass properties.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct ClumpTemplate {
     /// Mass properties in the input frame the members were given in.
     pub properties: MassProperties,
@@ -678,7 +678,7 @@ impl ClumpTemplate {
 }
 
 /// A rigid clump of spheres: a body and its members' current world kinematics.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct Clump {
     /// The rigid body carrying the members.
     pub body: RigidBody,

@@ -65,7 +65,7 @@ pub(crate) fn rolling_moment(
 }
 
 /// One contact's rolling result.
-#[derive(Debug, Default, Clone, Copy)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Default, Clone, Copy)]
 pub(crate) struct RollingOut {
     /// Moment on body i (j gets the opposite) [N m].
     pub moment: Vec3,
@@ -99,7 +99,7 @@ const CHUNK: usize = 2048;
 const TASK: usize = 512;
 
 /// Reusable buffers of the rolling stage.
-#[derive(Debug, Default, Clone)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Default, Clone)]
 pub(crate) struct RollingScratch {
     /// The touching pairs of this step, in pair order.
     touching: Vec<u32>,
@@ -114,7 +114,7 @@ pub(crate) struct RollingScratch {
 }
 
 /// One touching pair's rolling update.
-#[derive(Debug, Default, Clone, Copy)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Default, Clone, Copy)]
 struct PairRolling {
     /// The stored moment after the step [N m].
     stored: Vec3,

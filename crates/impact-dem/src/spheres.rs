@@ -7,11 +7,11 @@ use crate::material::MaterialId;
 pub const NO_BODY: u32 = u32::MAX;
 
 /// Index of a rigid body owning member spheres.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct BodyId(pub u32);
 
 /// All spheres, one entry per array per sphere, in creation order (the order of every output).
-#[derive(Debug, Clone, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Default)]
 pub struct SphereSet {
     /// Centre position [m].
     pub(crate) pos: Vec<Vec3>,

@@ -14,6 +14,7 @@ mod on {
     const NAMES: [&str; STAGES] = ["drift", "pairs", "sum", "final"];
 
     #[repr(C)]
+    #[derive(serde::Serialize, serde::Deserialize)]
     struct Timespec {
         s: i64,
         ns: i64,

@@ -7,11 +7,11 @@ use crate::material::MaterialId;
 use crate::trimesh::TriMesh;
 
 /// Index of a wall in the `World`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct WallId(pub u16);
 
 /// Geometry of a wall.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub enum WallShape {
     /// Infinite plane through `point`; spheres live on the side `normal` points to.
     Plane {
@@ -40,7 +40,7 @@ pub enum WallShape {
 }
 
 /// One wall with its motion and its recorded load.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct Wall {
     /// Geometry at the current time.
     pub shape: WallShape,
@@ -57,7 +57,7 @@ pub struct Wall {
 }
 
 /// Contact geometry between a sphere and a wall.
-#[derive(Debug, Clone, Copy)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy)]
 pub(crate) struct WallHit {
     /// Unit normal from the wall to the sphere centre [-].
     pub n: Vec3,

@@ -27,7 +27,7 @@ pub use bonds::{BondParamsId, NO_GRAIN};
 pub use query::PairContactForce;
 
 /// Tunable settings of a `World`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct Settings {
     /// Verlet skin [m]; None = 0.2 * largest radius.
     pub skin: Option<f64>,
@@ -61,7 +61,7 @@ impl Default for Settings {
 }
 
 /// Outcome of `solve_ratio`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct SolveOutcome {
     /// Steps taken.
     pub steps: u64,
@@ -73,7 +73,7 @@ pub struct SolveOutcome {
 
 /// Spheres rigidly attached to a body: their loads are summed, the body's integrator (see
 /// the `rigid` module) moves them.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct BodyLink {
     /// Centre (reference point) of the body the moments are taken about [m].
     pub centre: Vec3,
@@ -111,7 +111,7 @@ impl StepPartner for NoPartner {
 }
 
 /// The DEM world. All quantities in SI units.
-#[derive(Debug, Clone, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Default)]
 pub struct World {
     materials: Vec<Material>,
     models: BTreeMap<(u16, u16), ModelKind>,

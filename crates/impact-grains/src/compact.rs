@@ -46,7 +46,7 @@ use crate::gradation::{SieveTable, percent_passing};
 use crate::packing::{GrainPlacement, PackingParams, PackingTemplate, pack_grains};
 
 /// What to generate and how to compact it.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct SampleSpec {
     /// Inner radius of the mould [m] (0.15 for the paper).
     pub radius: f64,
@@ -266,7 +266,7 @@ impl SampleSpec {
 }
 
 /// Steps taken by each stage.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct StageSteps {
     /// Pressing with the platen [-].
     pub press: u64,
@@ -290,7 +290,7 @@ impl StageSteps {
 }
 
 /// A generated sample at rest.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct Sample {
     /// Final poses: the template's centroid and the rotation of its mesh axes.
     pub grains: Vec<GrainPlacement>,

@@ -25,7 +25,7 @@ use rayon::prelude::*;
 use crate::error::{GrainError, positive};
 
 /// Controls of [`fill_mesh`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct FillParams {
     /// Largest number of spheres [-].
     pub max_spheres: usize,
@@ -66,7 +66,7 @@ impl FillParams {
 }
 
 /// Spheres filling a mesh, in placement order (largest first), mesh world frame.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct SphereFill {
     /// Sphere centres [m].
     pub centres: Vec<Vector3<f64>>,
@@ -89,7 +89,7 @@ impl SphereFill {
 }
 
 /// How well a sphere fill reproduces its mesh (union of spheres vs solid, same density).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct FillQuality {
     /// Volume of the union of the spheres / mesh volume [-].
     pub volume_ratio: f64,
@@ -256,6 +256,7 @@ pub fn grown_to_volume(
 }
 
 /// A regular grid of voxel centres over a mesh's bounding box; index `(iz * ny + iy) * nx + ix`.
+#[derive(serde::Serialize, serde::Deserialize)]
 struct VoxelGrid {
     lo: Vector3<f64>,
     h: f64,

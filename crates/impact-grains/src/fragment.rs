@@ -17,7 +17,7 @@ use crate::fill::SphereFill;
 use crate::template::count_pieces;
 
 /// A grain as rigid fragments to bond.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct FragmentedGrain {
     /// Each fragment's clump: its members in the grain's frame (the fill's), mass properties of
     /// the union of its spheres at the density that gives the fragments together the grain's

@@ -12,7 +12,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::error::GrainError;
 
 /// A grading curve: percent passing by mass at each sieve size.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct SieveTable {
     /// Sieve apertures, ascending [m].
     sizes: Vec<f64>,
@@ -91,7 +91,7 @@ impl SieveTable {
 }
 
 /// Grading limits: lower and upper percent passing at each sieve.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct Envelope {
     /// Name (for reports).
     pub name: String,
@@ -197,7 +197,7 @@ impl Envelope {
 }
 
 /// One sieve of an [`EnvelopeCheck`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct SieveCheck {
     /// Sieve size [m].
     pub size: f64,
@@ -217,7 +217,7 @@ impl SieveCheck {
 }
 
 /// The achieved grading sieve by sieve against an envelope.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct EnvelopeCheck {
     /// One row per sieve, ascending size.
     pub rows: Vec<SieveCheck>,

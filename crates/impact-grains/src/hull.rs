@@ -5,7 +5,7 @@ use nalgebra::Vector3;
 
 use crate::error::GrainError;
 
-#[derive(Debug, Clone, Copy)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy)]
 struct Face {
     v: [usize; 3],
     normal: Vector3<f64>,

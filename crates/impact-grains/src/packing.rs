@@ -21,7 +21,7 @@ use crate::fill::SphereFill;
 use crate::shape::grain_dimensions;
 
 /// A grain template for packing: its solid volume, sieve size and member spheres.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct PackingTemplate {
     /// Mesh volume [m^3].
     pub volume: f64,
@@ -64,7 +64,7 @@ impl PackingTemplate {
 }
 
 /// Controls of [`pack_cylinder`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct PackingParams {
     /// Inner radius of the cylinder [m] (0.15 for the paper's 300 mm mould).
     pub radius: f64,
@@ -78,7 +78,7 @@ pub struct PackingParams {
 }
 
 /// Where one grain goes.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct GrainPlacement {
     /// Index of its template [-].
     pub template: usize,
@@ -100,7 +100,7 @@ impl GrainPlacement {
 }
 
 /// A deposited sample.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct Packing {
     /// Placed grains, in deposition order.
     pub grains: Vec<GrainPlacement>,
@@ -233,6 +233,7 @@ fn random_rotation(rng: &mut ChaCha8Rng) -> UnitQuaternion<f64> {
 }
 
 /// Placed spheres binned by vertical column (square cells over the cylinder's square).
+#[derive(serde::Serialize, serde::Deserialize)]
 struct ColumnGrid {
     lo: f64,
     cell: f64,

@@ -14,7 +14,7 @@ use crate::error::{GrainError, positive};
 use crate::hull::convex_hull;
 
 /// How a ballast grain is drawn.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct GrainShapeParams {
     /// Sieve size: the intermediate principal dimension of the finished grain [m].
     pub size: f64,
@@ -111,7 +111,7 @@ pub fn ballast_set(params: &GrainShapeParams, seed: u64, count: usize) -> Result
 }
 
 /// The three dimensions of a grain, measured along its principal axes of inertia.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct GrainDimensions {
     /// Longest extent [m].
     pub long: f64,

@@ -21,7 +21,7 @@ pub fn rigid_clump_template(mesh: &TriMesh, fill: &SphereFill, density: f64) -> 
 
 /// A breakable grain: free spheres joined by parallel bonds between touching or overlapping
 /// members.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct BondedClusterTemplate {
     /// Member centres relative to the mesh's centroid, mesh axes [m].
     pub centres: Vec<Vector3<f64>>,
@@ -95,7 +95,7 @@ impl BondedClusterTemplate {
 /// A grain shape ready to be placed at any size: its mesh, the mesh's sphere fill, how well
 /// the fill matches, and the mesh's mass properties and sieve size, all at the mesh's own
 /// scale. Placing scales everything by `size / sieve_size` (mass properties analytically).
-#[derive(Debug, Clone)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone)]
 pub struct GrainTemplate {
     /// The closed grain mesh, as read [m].
     pub mesh: TriMesh,

@@ -3,7 +3,7 @@
 use std::fmt;
 
 /// Exponents of the SI base dimensions [m, kg, s, K]. Angles are dimensionless (rad = 1).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
 pub struct Dim(pub [i8; 4]);
 
 const BASE_SYMBOLS: [&str; 4] = ["m", "kg", "s", "K"];

@@ -6,7 +6,7 @@ use std::fmt;
 use std::rc::Rc;
 
 /// A script value. Numbers and vectors are in SI units with their dimension.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub enum Value {
     Num(f64, Dim),
     Bool(bool),

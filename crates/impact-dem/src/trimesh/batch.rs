@@ -23,7 +23,7 @@ const CHUNK: usize = 256;
 /// Contacts are identical to a fresh query (the rule only sees triangles within the radius),
 /// just cheaper. Call [`invalidate`](Self::invalidate) after changing the mesh's vertices
 /// in any other way (e.g. `scale`).
-#[derive(Debug, Clone, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Default)]
 pub struct MeshContactBatch {
     chunks: Vec<ChunkBuffers>,
     /// All contacts of the last query as (sphere index, contact), spheres ascending and each
@@ -36,7 +36,7 @@ pub struct MeshContactBatch {
     vertex_ref: Vec<Vector3<f64>>,
 }
 
-#[derive(Debug, Clone, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Default)]
 struct ChunkBuffers {
     scratch: MeshQueryScratch,
     found: Vec<MeshContact>,
@@ -46,7 +46,7 @@ struct ChunkBuffers {
 
 /// Candidate triangles of one chunk's spheres (CSR layout over the near spheres only: most
 /// spheres of a chunk have none, and the per-step pass then skips them without a look).
-#[derive(Debug, Clone, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Default)]
 struct CandidateLists {
     valid: bool,
     skin: f64,

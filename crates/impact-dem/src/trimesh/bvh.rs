@@ -5,7 +5,7 @@ use nalgebra::Vector3;
 
 const LEAF_SIZE: usize = 4;
 
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 struct Node {
     lo: Vector3<f64>,
     hi: Vector3<f64>,
@@ -16,7 +16,7 @@ struct Node {
 }
 
 /// A static AABB tree in the mesh frame.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq, Default)]
 pub(crate) struct Bvh {
     nodes: Vec<Node>,
     order: Vec<u32>,

@@ -6,7 +6,7 @@
 use nalgebra::Vector3;
 
 /// The part of a triangle a closest point lies on. Edge k joins vertices k and (k+1) % 3.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum TriangleFeature {
     /// The interior of the face.
     Face,

@@ -32,7 +32,7 @@ use super::TriMesh;
 use super::closest::{TriangleFeature, closest_point_on_triangle};
 
 /// Which mesh feature a contact is on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ContactFeature {
     /// The interior of triangle `triangle`.
     Face,
@@ -43,7 +43,7 @@ pub enum ContactFeature {
 }
 
 /// One sphere-mesh contact, world frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct MeshContact {
     /// Triangle that produced the contact.
     pub triangle: u32,
@@ -60,7 +60,7 @@ pub struct MeshContact {
 }
 
 /// Reusable buffers for mesh queries (one per thread; no allocation once warm).
-#[derive(Debug, Clone, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Default)]
 pub struct MeshQueryScratch {
     pub(crate) stack: Vec<u32>,
     pub(crate) triangles: Vec<u32>,
@@ -68,7 +68,7 @@ pub struct MeshQueryScratch {
     pub(crate) kept: Vec<usize>,
 }
 
-#[derive(Debug, Clone, Copy)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy)]
 pub(crate) struct Candidate {
     triangle: u32,
     feature: TriangleFeature,

@@ -90,6 +90,7 @@ pub enum MeshError {
 }
 
 /// A triangle soup with, for each triangle, where it came from (for error messages).
+#[derive(serde::Serialize, serde::Deserialize)]
 pub(crate) struct Soup {
     pub vertices: Vec<Vector3<f64>>,
     pub triangles: Vec<[u32; 3]>,

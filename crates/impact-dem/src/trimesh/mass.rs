@@ -4,7 +4,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 /// Unit-density volume integrals of a closed mesh.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub(crate) struct VolumeIntegrals {
     /// Signed volume [m^3] (positive for outward-oriented faces).
     pub volume: f64,

@@ -49,7 +49,7 @@ pub fn triangle_barycentric(p: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>
 /// sphere centre, whatever the face orientation, so open meshes (a floor, a funnel) work as
 /// walls. A sphere whose centre has crossed the surface is pushed out on the far side; keep
 /// the time step small enough (the core's overlap bound) that this cannot happen.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct TriMesh {
     /// Where the mesh came from (file name or a label), used in error messages.
     name: String,

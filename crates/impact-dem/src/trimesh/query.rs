@@ -9,7 +9,7 @@ use super::closest::closest_point_on_triangle;
 use super::contact::MeshQueryScratch;
 
 /// The nearest point of a mesh to a query point.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct NearestPoint {
     /// Nearest surface point, world frame [m].
     pub point: Vector3<f64>,

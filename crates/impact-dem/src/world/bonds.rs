@@ -32,7 +32,7 @@ use crate::material::ContactConsts;
 use crate::spheres::NO_BODY;
 
 /// Index of a bond parameter set added with [`World::add_bond_params`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct BondParamsId(pub u32);
 
 /// Grain tag of a bond that belongs to no grain.
@@ -40,7 +40,7 @@ pub const NO_GRAIN: u32 = u32::MAX;
 
 /// Per-sphere sorted lists of bond partners (compressed rows), so the Verlet rebuild can
 /// leave bonded pairs to the bond stage.
-#[derive(Debug, Clone, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Default)]
 pub(crate) struct BondPartners {
     start: Vec<u32>,
     partner: Vec<u32>,
@@ -81,7 +81,7 @@ impl BondPartners {
 }
 
 /// One bonded contact's result of a step (scratch, one per bond).
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, Default)]
 struct BondedOut {
     /// Force on sphere i [N] (j gets the opposite).
     f: Vec3,
@@ -102,6 +102,7 @@ struct BondedOut {
 }
 
 /// A bonded pair's spheres and their separation this step.
+#[derive(serde::Serialize, serde::Deserialize)]
 struct PairSeparation {
     i: usize,
     j: usize,
@@ -112,7 +113,7 @@ struct PairSeparation {
 }
 
 /// The bonded contacts: the bond store plus the linear part of each bonded pair.
-#[derive(Debug, Clone, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Default)]
 pub(crate) struct BondedContacts {
     /// The bonds (pairs `[i, j]` with `i < j`, grains, parameters, states, breakages).
     pub set: BondSet,
@@ -491,6 +492,7 @@ impl World {
 }
 
 /// One bonded pair's springs at its contact point, for the critical time step.
+#[derive(serde::Serialize, serde::Deserialize)]
 pub(super) struct BondSpring {
     /// Contact point: the middle of the overlap [m].
     pub point: Vec3,

@@ -20,7 +20,7 @@ use crate::Vec3;
 use crate::material::ContactConsts;
 
 /// One touching sphere-sphere contact with its forces (see the module doc).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct PairContactForce {
     /// Sphere indices, `i < j` (creation order, 0-based).
     pub i: u32,

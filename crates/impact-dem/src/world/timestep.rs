@@ -26,7 +26,7 @@ use crate::spheres::NO_BODY;
 
 /// Stiffness of one rigid body's contacts about its centre of mass, world axes, in the
 /// generalised coordinates (translation [m], rotation [rad]): blocks [N/m], [N], [N m].
-#[derive(Clone, Copy)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy)]
 struct BodySprings {
     k: Matrix6<f64>,
     contacts: u32,
@@ -70,7 +70,7 @@ impl BodySprings {
 }
 
 /// The springs of one contact on one of its spheres.
-#[derive(Clone, Copy)]
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy)]
 struct Springs {
     /// Normal tangent stiffness [N/m].
     kn: f64,
