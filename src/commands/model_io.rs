@@ -84,7 +84,9 @@ struct Saved {
 fn file_error(e: ModelFileError) -> RuntimeError {
     let help = match &e {
         ModelFileError::Write { .. } => "check that the directory exists and is writable",
-        ModelFileError::Read { .. } => "paths are relative to the script's directory; write the file with `model save`",
+        ModelFileError::Read { .. } | ModelFileError::Missing { .. } => {
+            "paths are relative to the script's directory; write the file with `model save`"
+        }
         ModelFileError::Format { .. } => {
             "give a file written by `model save` of this impact build (sample and results files are not model files)"
         }

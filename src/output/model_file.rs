@@ -38,6 +38,8 @@ pub enum ModelFileError {
     Write { path: PathBuf, source: hdf5::Error },
     #[error("cannot read model file {path}: {source}")]
     Read { path: PathBuf, source: hdf5::Error },
+    #[error("there is no model file {path}")]
+    Missing { path: PathBuf },
     #[error("{path} is not a usable model file: {detail}")]
     Format { path: PathBuf, detail: String },
 }
@@ -65,6 +67,9 @@ pub fn write(path: &Path, bytes: &[u8], info: &ModelInfo, script_source: &str) -
 pub fn read(path: &Path) -> Result<(Vec<u8>, ModelInfo), ModelFileError> {
     let bad = |detail: String| ModelFileError::Format { path: path.to_path_buf(), detail };
     let read_err = |source| ModelFileError::Read { path: path.to_path_buf(), source };
+    if !path.exists() {
+        return Err(ModelFileError::Missing { path: path.to_path_buf() });
+    }
     let file = hdf5::File::open(path).map_err(read_err)?;
     let format = str_attr(&file, "format").unwrap_or_default();
     if format != FORMAT {

@@ -1,0 +1,206 @@
+//! `model save` / `model restore`: a run that restores a saved model and steps on gives bitwise
+//! the numbers of the run that saved it and stepped on (ARCHITECTURE.md, "The save/restore
+//! golden"), at another thread count, for breakable bonded fragments and for the coupled drop
+//! test with its drop series; bad model files and a restore after drops get clear errors.
+
+use impact::app::{self, Capture, RunOptions, Sink};
+use impact::output::model_file::{self, ModelInfo};
+use std::path::{Path, PathBuf};
+
+/// Datasets of a results file as bits, by name.
+type Data = Vec<(String, Vec<u64>)>;
+
+fn scratch(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("impact-model-file-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Runs `text` as `dir/name` at `threads`; the datasets and the printed text, or the error
+/// rendered (with `dir` written as `<dir>`).
+fn run(dir: &Path, name: &str, text: &str, threads: usize) -> Result<(Data, String), String> {
+    let script = dir.join(name);
+    std::fs::write(&script, text).unwrap();
+    let out = dir.join(format!("{name}.h5"));
+    let capture = Capture::default();
+    let opts = RunOptions {
+        script,
+        output: Some(out.clone()),
+        threads: Some(threads),
+        seed: None,
+        command_line: String::new(),
+    };
+    match app::run(&opts, Sink::Capture(capture.clone())) {
+        Ok(_) => {}
+        Err(app::RunError::Script(s)) => return Err(s.render_plain(100).replace(&dir.display().to_string(), "<dir>")),
+        Err(other) => return Err(other.to_string()),
+    }
+    let data = impact::output::read_datasets(&out).unwrap();
+    Ok((data.into_iter().map(|(k, v)| (k, v.into_iter().map(f64::to_bits).collect())).collect(), capture.text()))
+}
+
+/// The datasets of `d` under `group` (e.g. "/drops/"), by name.
+fn under<'a>(d: &'a Data, group: &str) -> Vec<&'a (String, Vec<u64>)> {
+    d.iter().filter(|(k, _)| k.contains(group)).collect()
+}
+
+fn values(d: &Data, name: &str) -> Vec<f64> {
+    let (_, v) = d.iter().find(|(k, _)| k.ends_with(name)).unwrap_or_else(|| panic!("no dataset {name}"));
+    v.iter().map(|&b| f64::from_bits(b)).collect()
+}
+
+/// The quick example's grains (89, coupled_sample.h5) as 2 bonded fragments each in a mould,
+/// bonds weak enough (70 kPa) that some break before the save and some after, as the grains settle.
+fn fragments_head(dir: &Path) -> String {
+    let sample = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/quick/coupled_sample.h5");
+    std::fs::copy(sample, dir.join("s.h5")).unwrap();
+    "set seed 3
+material ballast density 2700 kg/m^3 kn 0.52e8 N/m ks 0.26e8 N/m friction 0.85 damping 0.7 rolling_friction 0.1 rolling_damping 0.3
+gravity (0, 0, -9.81) m/s^2
+bond property pb kn 4.84e8 kPa/m ks 4.84e8 kPa/m tensile 70 kPa cohesion 70 kPa multiplier 0.5
+sample load \"s.h5\" material ballast kind bonded bond pb fragments 2
+wall plane origin (0, 0, 0) m normal (0, 0, 1) material ballast name floor
+wall cylinder base (0, 0, 0) radius 149 mm material ballast
+timestep auto safety 0.8
+cycle 400
+"
+    .to_string()
+}
+
+/// After the save point: more steps, with histories and records that a restored run must
+/// reproduce bit for bit, and a snapshot of every sphere.
+const FRAGMENTS_TAIL: &str = "history ke energy.kinetic every 25
+history bond energy.bond every 25
+cycle 600
+snapshot
+record broken bond.broken
+record error energy.error
+record work energy.work
+record step mech.step
+";
+
+#[test]
+fn restored_bonded_fragments_step_bit_for_bit_as_the_saved_ones() {
+    let dir = scratch("fragments");
+    let head = fragments_head(&dir);
+    let (whole, _) = run(&dir, "whole.impact", &format!("{head}{FRAGMENTS_TAIL}"), 1).unwrap();
+    let (_, saved) = run(&dir, "save.impact", &format!("{head}model save \"m.h5\"\n"), 1).unwrap();
+    assert!(saved.contains("model: saved to m.h5 (time ") && saved.contains("step 400, 0 drops)"), "{saved}");
+    let (restored, text) =
+        run(&dir, "restore.impact", &format!("model restore \"m.h5\"\n{FRAGMENTS_TAIL}"), 2).unwrap();
+    assert!(text.contains("model: restored m.h5"), "{text}");
+    // Guards against comparing two empty runs: the snapshot, the histories and some breaks
+    // after the save are there.
+    let broken = values(&whole, "/records/broken")[0];
+    let saved_breaks = values(&whole, "/bonds/breaks/time").iter().filter(|&&t| t > 0.0).count();
+    assert!(broken > 0.0 && saved_breaks > 0, "no bond broke: {broken}");
+    assert!(values(&whole, "/histories/ke/value").len() >= 24);
+    assert_eq!(values(&whole, "/records/step")[0], 1000.0);
+    for group in ["/snapshots/", "/histories/", "/records/"] {
+        let (a, b) = (under(&whole, group), under(&restored, group));
+        assert!(!a.is_empty(), "{group}");
+        assert_eq!(a, b, "{group}: the restored run differs from the run that never saved");
+    }
+    // The breaks after the save: the restored run's are the whole run's last ones.
+    let (t_whole, t_rest) = (values(&whole, "/bonds/breaks/time"), values(&restored, "/bonds/breaks/time"));
+    assert!(!t_rest.is_empty() && t_rest.len() < t_whole.len());
+    assert_eq!(t_whole[t_whole.len() - t_rest.len()..], t_rest[..]);
+}
+
+/// The quick coupled example (zones, membrane, plate, hammer): drop 1, a save in the
+/// `drop_end` callback, then a run that restores it and drops once more gives the
+/// uninterrupted two-drop run's `/drops/` (the saved drop written first) and records, bit for
+/// bit, at another thread count.
+#[test]
+fn a_restored_drop_series_continues_the_saved_one() {
+    let dir = scratch("drops");
+    let quick = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/quick");
+    for f in ["common.impact", "coupled_sample.h5", "hammer_face.obj"] {
+        std::fs::copy(quick.join(f), dir.join(f)).unwrap();
+    }
+    let main = std::fs::read_to_string(quick.join("with_mat.impact")).unwrap();
+    let common = std::fs::read_to_string(quick.join("common.impact")).unwrap();
+    assert!(main.contains("include \"common.impact\"") && common.contains("loop k (1, 2)\n"));
+    let (whole, _) = run(&dir, "whole.impact", &main, 1).unwrap();
+    let saving = main.replace(
+        "include \"common.impact\"",
+        "on drop_end call save_model\nfun save_model(k)\n  model save \"m\" + str(k) + \".h5\"\nendfun\ninclude \"common.impact\"",
+    );
+    std::fs::write(dir.join("one.impact"), common.replace("loop k (1, 2)\n", "loop k (1, 1)\n")).unwrap();
+    let saving = saving.replace("include \"common.impact\"", "include \"one.impact\"");
+    let (_, text) = run(&dir, "save.impact", &saving, 2).unwrap();
+    assert!(text.contains("model: saved to m1.h5") && text.contains("1 drops)"), "{text}");
+    // The restoring script: the probes, callbacks and the loop of the drops left.
+    let series = &common[common.find("drop probe").unwrap()..];
+    let resume = format!("model restore \"m1.h5\"\n{}", series.replace("loop k (1, 2)", "loop k (drop.count + 1, 2)"));
+    let (restored, text) = run(&dir, "restore.impact", &resume, 1).unwrap();
+    assert!(text.contains("model: restored m1.h5") && text.contains("drop 2 settlement"), "{text}");
+    let drops = under(&whole, "/drops/");
+    assert!(drops.len() >= 20 && drops.iter().all(|(_, v)| v.len() == 2), "{drops:?}");
+    assert_eq!(drops, under(&restored, "/drops/"), "/drops/ of the restored run");
+    assert_eq!(under(&whole, "/records/"), under(&restored, "/records/"), "records of the restored run");
+}
+
+#[test]
+fn a_missing_model_file_is_named() {
+    let dir = scratch("missing");
+    let e = run(&dir, "main.impact", "model restore \"nowhere.h5\"\n", 1).unwrap_err();
+    assert!(e.contains("impact::model::file") && e.contains("nowhere.h5"), "{e}");
+    insta::assert_snapshot!("missing_model_file", e);
+}
+
+#[test]
+fn a_results_file_is_not_a_model_file() {
+    let dir = scratch("results");
+    run(&dir, "first.impact", "record x 1\n", 1).unwrap();
+    let e = run(&dir, "main.impact", "model restore \"first.impact.h5\"\n", 1).unwrap_err();
+    insta::assert_snapshot!("results_file_as_model_file", e);
+}
+
+/// A model file of another layout version, and one whose state does not decode (a build with
+/// other fields), are refused with the reason, not misread.
+#[test]
+fn another_builds_model_file_is_refused() {
+    let dir = scratch("layout");
+    let info = ModelInfo { time: 0.0, steps: 0, drops: 0 };
+    model_file::write(&dir.join("garbage.h5"), &[7u8; 64], &info, "").unwrap();
+    let e = run(&dir, "main.impact", "model restore \"garbage.h5\"\n", 1).unwrap_err();
+    let flat: String = e.split_whitespace().filter(|w| *w != "│").collect::<Vec<_>>().join(" ");
+    assert!(flat.contains("does not decode") || flat.contains("bytes left"), "{e}");
+    insta::assert_snapshot!("undecodable_model_file", e);
+    run(&dir, "save.impact", "model save \"m.h5\"\n", 1).unwrap();
+    {
+        let f = hdf5::File::open_rw(dir.join("m.h5")).unwrap();
+        let v: hdf5::types::VarLenUnicode = "0".parse().unwrap();
+        f.attr("format_version").unwrap().write_scalar(&v).unwrap();
+    }
+    let e = run(&dir, "main.impact", "model restore \"m.h5\"\n", 1).unwrap_err();
+    assert!(e.contains("impact::model::file") && e.contains("layout version `0`"), "{e}");
+    insta::assert_snapshot!("other_layout_version", e);
+}
+
+/// A restore after the run's own drops would splice two drop series: refused.
+#[test]
+fn a_restore_after_drops_is_refused() {
+    let dir = scratch("after-drops");
+    std::fs::write(dir.join("face.obj"), "v -0.2 -0.2 0\nv 0.2 -0.2 0\nv 0.2 0.2 0\nv -0.2 0.2 0\nf 1 2 3\nf 1 3 4\n")
+        .unwrap();
+    let scene = "gravity (0, 0, -9.81) m/s^2
+material stiff density 19099 kg/m^3 kn 1e9 N/m ks 1e9 N/m friction 0.5 damping 0.7
+material soft density 2500 kg/m^3 kn 1e6 N/m ks 1e6 N/m friction 0.5 damping 0.7
+wall plane origin (0, 0, 0) normal (0, 0, 1) material soft name floor
+ball create position (0.3, 0, 0.01) m radius 10 mm material soft
+clump create centres [(0, 0, 0) m] radii [50 mm] position (0 m, 0 m, 50 mm) material stiff name plate
+timestep auto safety 0.2
+solve ratio 1e-4 max_steps 100000
+top = z(body.pos(\"plate\")) + 50 mm
+body create hammer mass 10 kg inertia (1, 1, 1) kg*m^2 position (0 m, 0 m, top) mesh \"face.obj\" material soft vertical_only damping 0.7
+model save \"m.h5\"
+drop hammer hammer plate plate height 10 mm time 5 ms
+model restore \"m.h5\"
+";
+    let e = run(&dir, "main.impact", scene, 1).unwrap_err();
+    assert!(e.contains("impact::model::after_drops"), "{e}");
+    insta::assert_snapshot!("restore_after_drops", e);
+}
