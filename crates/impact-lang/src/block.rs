@@ -229,15 +229,9 @@ pub fn parse_program(file: FileId, src: &str, diags: &mut Vec<Diag>) -> Program 
                 }
                 Some(stmt(StmtKind::Include { path, path_span, file: None }))
             }
-            Line::Global(names) => {
-                if !in_fun {
-                    diags.push(
-                        Diag::new("impact::parse::misplaced", span, "`global` only makes sense inside a function")
-                            .label("at the top level every variable is global already"),
-                    );
-                }
-                Some(stmt(StmtKind::Global(names)))
-            }
+            // Inside a function: assignments go to the globals. At the top level: globals that
+            // come from outside the program (a restored model), known to the static check.
+            Line::Global(names) => Some(stmt(StmtKind::Global(names))),
             Line::Assign { target, target_span, indices, value } => {
                 Some(stmt(StmtKind::Assign { target, target_span, indices, value }))
             }

@@ -287,6 +287,8 @@ fn collect_assigned(stmts: &[Stmt], out: &mut BTreeSet<String>) {
                 collect_assigned(body, out);
             }
             StmtKind::LoopWhile { body, .. } => collect_assigned(body, out),
+            // A top-level `global a, b`: variables a restored model brings (`model restore`).
+            StmtKind::Global(names) => out.extend(names.iter().map(|(n, _)| n.clone())),
             StmtKind::If { branches, otherwise } => {
                 for (_, b) in branches {
                     collect_assigned(b, out);

@@ -322,3 +322,23 @@ fn unit_key_errors_match_at_run_time() {
     assert_eq!(r.help, d[0].help);
     assert!(r.help.as_deref().unwrap_or("").contains("`ks <value>`"), "{:?}", r.help);
 }
+
+/// A top-level `global` names variables that come from outside the program (those a
+/// `model restore` brings back): the static check accepts reading them; reading one that
+/// nothing set is the run-time `impact::runtime::unassigned`, and one the host set reads as
+/// set (0.15 m x 2 = 0.3 m).
+#[test]
+fn a_top_level_global_is_a_variable_from_outside_the_program() {
+    let src = "global h_d, n\nprint h_d * 2\n";
+    assert!(common::check("t.impact", src).is_empty());
+    let without = "print h_d * 2\n";
+    assert_eq!(common::check("t.impact", without)[0].code, "impact::name::unknown_variable");
+    let e = run("t.impact", src).unwrap_err();
+    assert!(e.contains("impact::runtime::unassigned") && e.contains("h_d"), "{e}");
+    let mut it = Interpreter::new(common::registry(), TestHost::default());
+    let buf = SharedBuffer::new();
+    it.set_output(Box::new(buf.clone()));
+    it.set_global("h_d", Value::num(0.15, Dim::LENGTH));
+    it.run_source("t.impact", src).unwrap();
+    assert_eq!(buf.contents(), "0.3 m\n");
+}
