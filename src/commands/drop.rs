@@ -161,7 +161,6 @@ fn last_record(s: &Session) -> DropRecord {
 }
 
 /// The parsed arguments of one `drop`.
-#[derive(serde::Serialize, serde::Deserialize)]
 struct DropSpec {
     hammer: BodyId,
     plate: BodyId,
@@ -175,7 +174,6 @@ struct DropSpec {
 }
 
 /// When a drop ends.
-#[derive(serde::Serialize, serde::Deserialize)]
 struct EndRule {
     /// Fixed duration [s], replacing the settle test.
     fixed: Option<f64>,
@@ -414,7 +412,6 @@ fn drop(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
 }
 
 /// Extremes of one drop's samples.
-#[derive(serde::Serialize, serde::Deserialize)]
 struct DropPeaks {
     /// Peak impact force, filtered if a filter is set [N].
     force: f64,

@@ -180,6 +180,8 @@ fn restore(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
     for (name, value) in saved.globals {
         it.set_global(&name, value);
     }
+    // The saved drops are in the file from here on, even if this run stops before its first.
+    super::model::flush(it, "running")?;
     let line = format!("model: restored {}", describe(a.str("file"), &info));
     it.print_line(&line)
 }

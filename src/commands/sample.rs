@@ -429,7 +429,7 @@ pub(super) const FRAGMENTS_DOC: &str = "bonded grains as this many rigid fragmen
      default: every member a free sphere";
 
 /// How `sample generate` or `sample load` adds the grains to the session's world.
-#[derive(serde::Serialize, serde::Deserialize, Clone, Copy)]
+#[derive(Clone, Copy)]
 pub(super) struct Placement {
     /// Rigid clumps or bonded clusters.
     pub kind: GrainKind,
