@@ -204,3 +204,15 @@ model restore \"m.h5\"
     assert!(e.contains("impact::model::after_drops"), "{e}");
     insta::assert_snapshot!("restore_after_drops", e);
 }
+
+/// `impact dump` shows a model file's attributes by their stored types: the model time as the
+/// float it is (HDF5 would convert it to the integer 0 if read as one).
+#[test]
+fn a_model_files_time_dumps_as_a_float() {
+    let dir = scratch("dump");
+    let info = ModelInfo { time: 0.15, steps: 148_837, drops: 1 };
+    model_file::write(&dir.join("m.h5"), &[1, 2, 3], &info, "").unwrap();
+    let text = impact::output::digest(&dir.join("m.h5")).unwrap();
+    assert!(text.contains("/ @time = 1.50000e-1") && text.contains("/ @steps = 148837"), "{text}");
+    assert!(text.contains("/ @format = \"impact-model\""), "{text}");
+}

@@ -73,8 +73,12 @@ fn render_attrs(loc: &hdf5::Location, at: &str, out: &mut String) -> hdf5::Resul
             continue;
         }
         let attr = loc.attr(&name)?;
+        // By the stored type: HDF5 would convert a float attribute to u64 (0.15 s read as 0).
+        let float = matches!(attr.dtype()?.to_descriptor(), Ok(hdf5::types::TypeDescriptor::Float(_)));
         let text = if let Ok(s) = attr.read_scalar::<VarLenUnicode>() {
             format!("{:?}", s.as_str())
+        } else if float && let Ok(v) = attr.read_scalar::<f64>() {
+            round(v)
         } else if let Ok(v) = attr.read_scalar::<u64>() {
             v.to_string()
         } else if let Ok(v) = attr.read_scalar::<f64>() {
