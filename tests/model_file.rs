@@ -212,6 +212,12 @@ fn a_model_files_time_dumps_as_a_float() {
     let dir = scratch("dump");
     let info = ModelInfo { time: 0.15, steps: 148_837, drops: 1 };
     model_file::write(&dir.join("m.h5"), &[1, 2, 3], &info, "").unwrap();
+    // Written beside the target and renamed over it: a second save replaces the first, and
+    // no partial file is left.
+    model_file::write(&dir.join("m.h5"), &[1, 2, 3], &ModelInfo { time: 1.0, ..info }, "").unwrap();
+    model_file::write(&dir.join("m.h5"), &[1, 2, 3], &info, "").unwrap();
+    assert!(!dir.join("m.h5.partial").exists());
+    assert!(model_file::write(&dir.join("no/such/dir/m.h5"), &[1], &info, "").is_err());
     let text = impact::output::digest(&dir.join("m.h5")).unwrap();
     assert!(text.contains("/ @time = 1.50000e-1") && text.contains("/ @steps = 148837"), "{text}");
     assert!(text.contains("/ @format = \"impact-model\""), "{text}");

@@ -44,9 +44,24 @@ pub enum ModelFileError {
     Format { path: PathBuf, detail: String },
 }
 
-/// Writes the state `bytes` and its `info` to `path` (created or replaced).
+/// Writes the state `bytes` and its `info` to `path` (created or replaced). The file is
+/// written beside `path` and renamed over it when complete, so a run stopped during a save
+/// keeps the model file of its previous save (the paper cases save after every drop).
 pub fn write(path: &Path, bytes: &[u8], info: &ModelInfo, script_source: &str) -> Result<(), ModelFileError> {
-    let inner = || -> hdf5::Result<()> {
+    let mut partial = path.as_os_str().to_owned();
+    partial.push(".partial");
+    let partial = PathBuf::from(partial);
+    let written = write_at(&partial, bytes, info, script_source).and_then(|()| {
+        std::fs::rename(&partial, path).map_err(|e| hdf5::Error::from(format!("renaming {}: {e}", partial.display())))
+    });
+    if written.is_err() {
+        let _ = std::fs::remove_file(&partial);
+    }
+    written.map_err(|source| ModelFileError::Write { path: path.to_path_buf(), source })
+}
+
+fn write_at(path: &Path, bytes: &[u8], info: &ModelInfo, script_source: &str) -> hdf5::Result<()> {
+    {
         let file = hdf5::File::create(path)?;
         write_str_attr(&file, "format", FORMAT)?;
         write_str_attr(&file, "format_version", FORMAT_VERSION)?;
@@ -58,9 +73,9 @@ pub fn write(path: &Path, bytes: &[u8], info: &ModelInfo, script_source: &str) -
         // Chunked so it can be deflated: a bonded full-size model shrinks about threefold.
         let chunk = bytes.len().clamp(1, 1 << 20);
         file.new_dataset_builder().chunk(chunk).deflate(4).with_data(bytes).create(STATE)?;
-        file.flush()
-    };
-    inner().map_err(|source| ModelFileError::Write { path: path.to_path_buf(), source })
+        file.flush()?;
+    } // closed here, before the rename
+    Ok(())
 }
 
 /// Reads a model file written by [`write`]: the state's bytes and the file's info.
