@@ -130,7 +130,7 @@ fn a_restored_drop_series_continues_the_saved_one() {
     std::fs::write(dir.join("one.impact"), common.replace("loop k (1, 2)\n", "loop k (1, 1)\n")).unwrap();
     let saving = saving.replace("include \"common.impact\"", "include \"one.impact\"");
     let (_, text) = run(&dir, "save.impact", &saving, 2).unwrap();
-    assert!(text.contains("model: saved to m1.h5") && text.contains("1 drops)"), "{text}");
+    assert!(text.contains("model: saved to m1.h5") && text.contains("1 drop)"), "{text}");
     // The restoring script: the probes, callbacks and the loop of the drops left.
     let series = &common[common.find("drop probe").unwrap()..];
     let resume = format!("model restore \"m1.h5\"\n{}", series.replace("loop k (1, 2)", "loop k (drop.count + 1, 2)"));

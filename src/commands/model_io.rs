@@ -99,7 +99,8 @@ fn info(s: &Session) -> ModelInfo {
 }
 
 fn describe(file: &str, i: &ModelInfo) -> String {
-    format!("{file} (time {:.6e} s, step {}, {} drops)", i.time, i.steps, i.drops)
+    let s = if i.drops == 1 { "" } else { "s" };
+    format!("{file} (time {:.6e} s, step {}, {} drop{s})", i.time, i.steps, i.drops)
 }
 
 fn save(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
