@@ -1,7 +1,8 @@
-//! The model file's layout, pinned: the serde formats of every type `model save` writes,
-//! traced (serde-reflection) and kept as a snapshot named after `model_file::FORMAT_VERSION`.
-//! A change to a saved type's fields changes the trace, and this test fails until the version
-//! is raised (which starts a new snapshot), so that no build misreads another's model file.
+//! The model file's layout, pinned: the session fields `model save` writes and the serde
+//! formats of every type among them, traced (serde-reflection) and kept as a snapshot named
+//! after `model_file::FORMAT_VERSION`. A change to a saved type's fields changes the trace,
+//! and this test fails until the version is raised (which starts a new snapshot), so that no
+//! build misreads another's model file.
 
 use impact::commands::SampleState;
 use impact::commands::grain::Grain;
@@ -42,7 +43,9 @@ fn the_model_file_layout_is_pinned_to_its_version() {
     trace(&mut tracer).unwrap_or_else(|e| panic!("tracing the saved types: {e}"));
     let registry = tracer.registry().unwrap_or_else(|e| panic!("an incompletely traced type: {e}"));
     assert!(registry.contains_key("World") && registry.contains_key("BondSet"), "{:?}", registry.keys());
-    // One line a type, in name order.
-    let text: String = registry.iter().map(|(name, format)| format!("{name}: {format:?}\n")).collect();
+    // The session fields in file order, then one line a type, in name order.
+    let fields = impact::commands::model_io::saved_fields().join(", ");
+    let types: String = registry.iter().map(|(name, format)| format!("{name}: {format:?}\n")).collect();
+    let text = format!("model file: {fields}\n{types}");
     insta::assert_snapshot!(format!("model_layout_v{FORMAT_VERSION}"), text);
 }

@@ -10,7 +10,7 @@ pub mod grain;
 mod history;
 mod material;
 mod model;
-mod model_io;
+pub mod model_io;
 mod sample;
 mod sample_io;
 mod snapshot;

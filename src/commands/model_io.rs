@@ -43,28 +43,46 @@ pub(super) fn register(r: &mut Registry<Session>) {
     });
 }
 
-/// The model as `model save` writes it (borrowed; [`Saved`] is the same fields owned).
-#[derive(serde::Serialize)]
-struct SavedRef<'a> {
-    world: &'a World,
-    zones: &'a Option<Zones>,
-    materials: &'a BTreeMap<String, MaterialId>,
-    walls: &'a BTreeMap<String, WallId>,
-    bodies: &'a BTreeMap<String, BodyId>,
-    bond_params: &'a BTreeMap<String, BondParamsId>,
-    templates: &'a BTreeMap<String, GrainTemplate>,
-    grains: &'a Vec<Grain>,
-    sieves: &'a BTreeMap<String, SieveTable>,
-    sample: &'a Option<SampleState>,
-    drops: &'a DropSeries,
-    seed: u64,
-    generations: u64,
-    globals: BTreeMap<&'a str, &'a Value>,
+/// The session fields a model file holds, in file order, then the script's globals:
+/// `SavedRef` borrows them for `model save`, `Saved` owns them for `model restore`. One list
+/// makes both, so the two cannot drift apart.
+macro_rules! saved_model {
+    ($($field:ident: $ty:ty),* $(,)?) => {
+        #[derive(serde::Serialize)]
+        struct SavedRef<'a> {
+            $($field: &'a $ty,)*
+            globals: BTreeMap<&'a str, &'a Value>,
+        }
+
+        #[derive(serde::Deserialize)]
+        struct Saved {
+            $($field: $ty,)*
+            globals: BTreeMap<String, Value>,
+        }
+
+        impl<'a> SavedRef<'a> {
+            fn of(s: &'a Session, globals: BTreeMap<&'a str, &'a Value>) -> Self {
+                SavedRef { $($field: &s.$field,)* globals }
+            }
+        }
+
+        impl Saved {
+            /// Moves the saved fields into `s`; returns the globals, which the interpreter holds.
+            fn put_back(self, s: &mut Session) -> BTreeMap<String, Value> {
+                $(s.$field = self.$field;)*
+                self.globals
+            }
+        }
+
+        /// The names of the session fields a model file holds, in file order (the layout
+        /// test pins them with the types' formats).
+        pub fn saved_fields() -> &'static [&'static str] {
+            &[$(stringify!($field),)* "globals"]
+        }
+    };
 }
 
-/// The model as `model restore` reads it.
-#[derive(serde::Deserialize)]
-struct Saved {
+saved_model!(
     world: World,
     zones: Option<Zones>,
     materials: BTreeMap<String, MaterialId>,
@@ -78,8 +96,7 @@ struct Saved {
     drops: DropSeries,
     seed: u64,
     generations: u64,
-    globals: BTreeMap<String, Value>,
-}
+);
 
 fn file_error(e: ModelFileError) -> RuntimeError {
     let help = match &e {
@@ -105,22 +122,7 @@ fn describe(file: &str, i: &ModelInfo) -> String {
 
 fn save(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
     let s = &it.host;
-    let state = SavedRef {
-        world: &s.world,
-        zones: &s.zones,
-        materials: &s.materials,
-        walls: &s.walls,
-        bodies: &s.bodies,
-        bond_params: &s.bond_params,
-        templates: &s.templates,
-        grains: &s.grains,
-        sieves: &s.sieves,
-        sample: &s.sample,
-        drops: &s.drops,
-        seed: s.seed,
-        generations: s.generations,
-        globals: it.globals().collect(),
-    };
+    let state = SavedRef::of(s, it.globals().collect());
     let bytes = postcard::to_stdvec(&state).map_err(|e| {
         RuntimeError::new("impact::model::encode", format!("cannot encode the model: {e}")).at(a.command_span())
     })?;
@@ -151,19 +153,7 @@ fn restore(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
     // What this run sampled before the restore belongs to the world it replaces.
     super::model::flush(it, "running")?;
     let s = &mut it.host;
-    s.world = saved.world;
-    s.zones = saved.zones;
-    s.materials = saved.materials;
-    s.walls = saved.walls;
-    s.bodies = saved.bodies;
-    s.bond_params = saved.bond_params;
-    s.templates = saved.templates;
-    s.grains = saved.grains;
-    s.sieves = saved.sieves;
-    s.sample = saved.sample;
-    s.drops = saved.drops;
-    s.seed = saved.seed;
-    s.generations = saved.generations;
+    let globals = saved.put_back(s);
     s.pending_breaks.clear();
     s.progress = None;
     // The saved drops open this run's drop series, as if it had run them.
@@ -178,7 +168,7 @@ fn restore(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
             }
         }
     }
-    for (name, value) in saved.globals {
+    for (name, value) in globals {
         it.set_global(&name, value);
     }
     // The saved drops are in the file from here on, even if this run stops before its first.
