@@ -218,7 +218,7 @@ fn a_model_files_time_dumps_as_a_float() {
     model_file::write(&dir.join("m.h5"), &[1, 2, 3], &info, "").unwrap();
     assert!(!dir.join("m.h5.partial").exists());
     assert!(model_file::write(&dir.join("no/such/dir/m.h5"), &[1], &info, "").is_err());
-    let text = impact::output::digest(&dir.join("m.h5")).unwrap();
+    let text = impact::output::digest(&dir.join("m.h5")).unwrap_or_else(|e| panic!("{e}"));
     assert!(text.contains("/ @time = 1.50000e-1") && text.contains("/ @steps = 148837"), "{text}");
     assert!(text.contains("/ @format = \"impact-model\""), "{text}");
 }

@@ -161,6 +161,12 @@ fn units_attr(ds: &hdf5::Dataset, units: &str) -> hdf5::Result<()> {
     write_str_attr(loc, schema::ATTR_UNITS, units)
 }
 
+/// The string attribute `name` of `file`, if it has one.
+fn str_attr(file: &hdf5::File, name: &str) -> Option<String> {
+    let a = file.attr(name).ok()?;
+    a.read_scalar::<VarLenUnicode>().ok().map(|s| s.as_str().to_string())
+}
+
 fn write_str_attr(loc: &hdf5::Location, name: &str, value: &str) -> hdf5::Result<()> {
     let value: VarLenUnicode = value.parse().map_err(|e| hdf5::Error::from(format!("attribute {name}: {e}")))?;
     let attr = match loc.attr(name) {

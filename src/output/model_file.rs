@@ -8,8 +8,7 @@
 //! derive their own serde code, so a new field is saved the day it is added. The price is that
 //! the layout is the build's: a file is read by a build with the same layout version only.
 
-use super::{schema, write_str_attr};
-use hdf5::types::VarLenUnicode;
+use super::{schema, str_attr, write_str_attr};
 use std::path::{Path, PathBuf};
 
 /// Value of the root `format` attribute of a model file.
@@ -106,9 +105,4 @@ pub fn read(path: &Path) -> Result<(Vec<u8>, ModelInfo), ModelFileError> {
     };
     let bytes = file.dataset(STATE).and_then(|d| d.read_raw::<u8>()).map_err(read_err)?;
     Ok((bytes, info))
-}
-
-fn str_attr(file: &hdf5::File, name: &str) -> Option<String> {
-    let a = file.attr(name).ok()?;
-    a.read_scalar::<VarLenUnicode>().ok().map(|s| s.as_str().to_string())
 }

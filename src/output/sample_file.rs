@@ -2,8 +2,7 @@
 //! written by `sample save` and read by `sample load`, so a model restarts from the same
 //! sample bit for bit without generating it again (docs/hdf5.md, "Sample files").
 
-use super::{schema, write_str_attr};
-use hdf5::types::VarLenUnicode;
+use super::{schema, str_attr, write_str_attr};
 use impact_grains::{GrainPlacement, PackingTemplate};
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use std::path::{Path, PathBuf};
@@ -236,11 +235,6 @@ fn scalar_attr(file: &hdf5::File, name: &str, value: f64, units: &str) -> hdf5::
 
 fn f64_attr(file: &hdf5::File, name: &str) -> hdf5::Result<f64> {
     file.attr(name)?.read_scalar::<f64>()
-}
-
-fn str_attr(file: &hdf5::File, name: &str) -> Option<String> {
-    let a = file.attr(name).ok()?;
-    a.read_scalar::<VarLenUnicode>().ok().map(|s| s.as_str().to_string())
 }
 
 #[cfg(test)]
