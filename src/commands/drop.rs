@@ -587,13 +587,13 @@ fn write_drop(it: &mut Interp, record: &DropRecord) -> Result<(), RuntimeError> 
         probe_values.push((format!("drops/{}", p.name), x, units));
     }
     let s = &mut it.host;
-    s.drops.probe_values.push(probe_values.clone());
+    s.drops.probe_values.push(probe_values);
     let Some(out) = s.results.as_mut() else { return Ok(()) };
     let write = |e: crate::output::OutputError| err("impact::output::write", e.to_string());
     for (name, v, unit) in record.datasets() {
         out.append(&name, &[v], unit).map_err(write)?;
     }
-    for (name, v, unit) in &probe_values {
+    for (name, v, unit) in s.drops.probe_values.last().into_iter().flatten() {
         out.append(name, &[*v], unit).map_err(write)?;
     }
     let smp = &s.drops.samples;

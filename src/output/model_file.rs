@@ -1,4 +1,4 @@
-//! Model files: the whole model's canonical state, written by `model save` and read by
+//! Model files: the whole model's state (derived state too), written by `model save` and read by
 //! `model restore` (docs/hdf5.md, "Model files"). The state is one postcard blob in an HDF5
 //! file, with attributes a person (or `h5dump`) can read: what the file is, which impact wrote
 //! it, the model time and step, and the drops done.
