@@ -47,6 +47,25 @@ enum Command {
         #[arg(long, value_name = "NAME")]
         only: Option<String>,
     },
+    /// Compare runs with a reference table (the paper's values): each value's gap and the mat's effect.
+    Compare {
+        /// Results file of the run with the rubber mat.
+        #[arg(long, value_name = "RESULTS")]
+        with_mat: Option<PathBuf>,
+        /// Results file of the run without the mat.
+        #[arg(long, value_name = "RESULTS")]
+        without_mat: Option<PathBuf>,
+        /// Reference table (CSV: quantity, condition, with_mat, without_mat, unit[, source]),
+        /// e.g. ../shared/reference/paper-values.csv.
+        #[arg(long, value_name = "CSV")]
+        reference: PathBuf,
+        /// Largest gap, in percent of the reference, that counts as agreement.
+        #[arg(long, default_value_t = 25.0, value_name = "PERCENT")]
+        tolerance: f64,
+        /// Markdown table (for docs/validation.md) or CSV (for scripts).
+        #[arg(long, value_enum, default_value_t = Format::Markdown)]
+        format: Format,
+    },
     /// Benchmarks.
     Bench {
         #[command(subcommand)]
@@ -68,6 +87,12 @@ enum Bench {
         #[arg(long, value_enum, default_value_t = Model::Hertz)]
         model: Model,
     },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Format {
+    Markdown,
+    Csv,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -130,6 +155,23 @@ fn main() -> ExitCode {
             match impact::plot::plot_files(&results, &impact::plot::PlotOptions { out_dir: output.clone(), only }) {
                 Ok(files) => {
                     eprintln!("{} figures (PNG and SVG) in {}", files.len() / 2, output.display());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
+        Command::Compare { with_mat, without_mat, reference, tolerance, format } => {
+            let opts =
+                impact::compare::CompareOptions { with_mat, without_mat, reference, tolerance: tolerance / 100.0 };
+            match impact::compare::compare(&opts) {
+                Ok(report) => {
+                    match format {
+                        Format::Markdown => print!("{}", impact::compare::markdown(&report)),
+                        Format::Csv => print!("{}", impact::compare::csv_table(&report)),
+                    }
                     ExitCode::SUCCESS
                 }
                 Err(e) => {

@@ -206,6 +206,25 @@ fn read_file(path: &Path) -> Result<Vec<Series>, PlotError> {
     Ok(out)
 }
 
+/// One results file's per-drop datasets (`/drops/...`), keyed by their path under `/drops/`
+/// (`settlement`, `energy/E_k`), each with its `units` attribute; empty without a `/drops/` group.
+/// `impact compare` reads runs through it.
+pub fn read_drops(path: &Path) -> Result<BTreeMap<String, (Vec<f64>, String)>, PlotError> {
+    if !path.exists() {
+        return Err(PlotError::NotFound { path: path.to_path_buf() });
+    }
+    let file = hdf5::File::open(path).map_err(|source| PlotError::Open { path: path.to_path_buf(), source })?;
+    let mut series = Vec::new();
+    if let Ok(g) = file.group(GROUP_DROPS) {
+        Reader { path }.series(&g, GROUP_DROPS, Axis::Drop, &mut series)?;
+    }
+    let prefix = format!("{GROUP_DROPS}/");
+    Ok(series
+        .into_iter()
+        .map(|s| (s.key.strip_prefix(&prefix).unwrap_or(&s.key).to_string(), (s.y, s.units)))
+        .collect())
+}
+
 struct Reader<'a> {
     path: &'a Path,
 }

@@ -1,0 +1,232 @@
+//! Which per-drop result answers which reference row: the paper's quantities (by the `quantity`
+//! text of paper-values.csv) mapped to `/drops/` datasets, the drop they are read at, and the
+//! factor from SI to the reference's unit.
+
+/// How a run's value is taken from one `/drops/` dataset.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Measure {
+    /// The value at drop `drop` (1-based).
+    At { dataset: &'static str, drop: usize },
+    /// The largest value over drops 1 to `drop`.
+    MaxThrough { dataset: &'static str, drop: usize },
+    /// The values of drops 1 to `drop` summed (a per-drop amount accumulated).
+    SumThrough { dataset: &'static str, drop: usize },
+    /// The mat's reduction at drop `drop`, in percent: `100 (without - with) / without`, from
+    /// both runs; the reference gives it in its with-mat column.
+    Reduction { dataset: &'static str, drop: usize },
+}
+
+impl Measure {
+    /// The dataset under `/drops/`.
+    pub fn dataset(&self) -> &'static str {
+        match *self {
+            Measure::At { dataset, .. }
+            | Measure::MaxThrough { dataset, .. }
+            | Measure::SumThrough { dataset, .. }
+            | Measure::Reduction { dataset, .. } => dataset,
+        }
+    }
+
+    /// The last drop the measure reads (1-based).
+    pub fn drop(&self) -> usize {
+        match *self {
+            Measure::At { drop, .. }
+            | Measure::MaxThrough { drop, .. }
+            | Measure::SumThrough { drop, .. }
+            | Measure::Reduction { drop, .. } => drop,
+        }
+    }
+}
+
+/// One reference quantity and how a run answers it.
+#[derive(Debug, Clone, Copy)]
+pub struct Rule {
+    /// The reference row's `quantity`, exactly.
+    pub quantity: &'static str,
+    /// How the run's value is read.
+    pub measure: Measure,
+    /// Factor from the dataset's SI unit to the reference's unit (1e3 for m to mm).
+    pub scale: f64,
+    /// The reference unit the factor gives (checked against the row's `unit`).
+    pub unit: &'static str,
+    /// What our value is, where it is not plainly the paper's quantity.
+    pub note: &'static str,
+}
+
+/// Why a reference row is not compared although its quantity is known: it is a laboratory or
+/// material value, or no per-drop result answers it.
+#[derive(Debug, Clone, Copy)]
+pub struct Unanswered {
+    pub quantity: &'static str,
+    pub reason: &'static str,
+}
+
+const fn at(dataset: &'static str, drop: usize) -> Measure {
+    Measure::At { dataset, drop }
+}
+
+const MM: f64 = 1e3;
+const L_D: &str = "circumference change 2 pi L_d, as the lab's tape reads it";
+const FIG18: &str = "summed over drops 1-15; Fig. 18's basis is not stated";
+
+/// The paper's simulated quantities (paper-values.csv) and the `/drops/` values that answer them.
+pub const RULES: &[Rule] = &[
+    Rule { quantity: "settlement S_v at drop 15", measure: at("settlement", 15), scale: MM, unit: "mm", note: "" },
+    Rule {
+        quantity: "lateral displacement L_d max",
+        measure: at("circumference_change", 15),
+        scale: MM,
+        unit: "mm",
+        note: L_D,
+    },
+    Rule {
+        quantity: "lateral displacement L_d at drop 5",
+        measure: at("circumference_change", 5),
+        scale: MM,
+        unit: "mm",
+        note: L_D,
+    },
+    Rule {
+        quantity: "lateral displacement reduction at drop 10",
+        measure: Measure::Reduction { dataset: "circumference_change", drop: 10 },
+        scale: 1.0,
+        unit: "%",
+        note: "of the circumference change",
+    },
+    Rule {
+        quantity: "lateral displacement reduction at drop 15",
+        measure: Measure::Reduction { dataset: "circumference_change", drop: 15 },
+        scale: 1.0,
+        unit: "%",
+        note: "of the circumference change",
+    },
+    Rule {
+        quantity: "peak impact force P1",
+        measure: at("peak_impact_force", 8),
+        scale: 1e-3,
+        unit: "kN",
+        note: "largest hammer-plate force of the drop, filtered when the drop filters",
+    },
+    Rule {
+        quantity: "P1 duration",
+        measure: at("pulse_width", 8),
+        scale: 2e3,
+        unit: "ms",
+        note: "twice the width at half height, a triangle's base",
+    },
+    Rule {
+        quantity: "max contact force F_max at drop 1",
+        measure: at("max_contact_force", 1),
+        scale: 1.0,
+        unit: "N",
+        note: "",
+    },
+    Rule {
+        quantity: "max contact force F_max at drop 15",
+        measure: at("max_contact_force", 15),
+        scale: 1.0,
+        unit: "N",
+        note: "",
+    },
+    Rule { quantity: "number of contacts at drop 1", measure: at("n_contacts", 1), scale: 1.0, unit: "-", note: "" },
+    Rule { quantity: "broken bonds at drop 1", measure: at("broken_bonds", 1), scale: 1.0, unit: "-", note: "" },
+    Rule { quantity: "broken bonds at drop 15", measure: at("broken_bonds", 15), scale: 1.0, unit: "-", note: "" },
+    Rule {
+        quantity: "coordination number C_n",
+        measure: at("coordination_number", 1),
+        scale: 1.0,
+        unit: "-",
+        note: "at drop 1",
+    },
+    Rule { quantity: "max kinetic energy E_k drop 1", measure: at("energy/E_k", 1), scale: 1.0, unit: "J", note: "" },
+    Rule {
+        quantity: "max strain energy E_strain drop 1",
+        measure: at("energy/E_strain", 1),
+        scale: 1.0,
+        unit: "J",
+        note: "",
+    },
+    Rule {
+        quantity: "friction energy E_f end of drop 1",
+        measure: at("energy/E_f", 1),
+        scale: 1.0,
+        unit: "J",
+        note: "",
+    },
+    Rule { quantity: "bond energy E_pb drop 1", measure: at("energy/E_pb", 1), scale: 1.0, unit: "J", note: "" },
+    Rule {
+        quantity: "mat damping energy E_d end of drop 1",
+        measure: at("energy/E_d", 1),
+        scale: 1.0,
+        unit: "J",
+        note: "all damping: local, dashpots, zones, membrane; the mat's among them",
+    },
+    Rule {
+        quantity: "max strain energy E_strain over drops",
+        measure: Measure::MaxThrough { dataset: "energy/E_strain", drop: 15 },
+        scale: 1.0,
+        unit: "J",
+        note: "the largest of drops 1-15",
+    },
+    Rule {
+        quantity: "damping energy E_d",
+        measure: Measure::SumThrough { dataset: "energy/E_d", drop: 15 },
+        scale: 1.0,
+        unit: "J",
+        note: FIG18,
+    },
+    Rule {
+        quantity: "bond energy E_pb",
+        measure: Measure::SumThrough { dataset: "energy/E_pb", drop: 15 },
+        scale: 1.0,
+        unit: "J",
+        note: FIG18,
+    },
+    Rule {
+        quantity: "friction energy E_f",
+        measure: Measure::SumThrough { dataset: "energy/E_f", drop: 15 },
+        scale: 1.0,
+        unit: "J",
+        note: FIG18,
+    },
+];
+
+/// The paper's other rows, and why no run answers them.
+pub const UNANSWERED: &[Unanswered] = &[
+    Unanswered {
+        quantity: "impact force at end of impact",
+        reason: "no per-drop result (read it from /histories/impact_force)",
+    },
+    Unanswered {
+        quantity: "max contact force F_max range over drops",
+        reason: "a range over the drops, not one value",
+    },
+    Unanswered { quantity: "number of contacts range over drops", reason: "a range over the drops, not one value" },
+    Unanswered { quantity: "impact load range in the lab", reason: "a laboratory range over all tests" },
+    Unanswered {
+        quantity: "ballast deformation reduction on concrete base",
+        reason: "a laboratory test on a concrete base",
+    },
+    Unanswered {
+        quantity: "ballast breakage reduction on concrete base",
+        reason: "a laboratory test on a concrete base",
+    },
+    Unanswered {
+        quantity: "mat static bedding modulus C_stat",
+        reason: "a material property of the mat (an input, Table 1)",
+    },
+    Unanswered {
+        quantity: "mat dynamic bedding modulus C_dyn at 5-30 Hz",
+        reason: "a material property of the mat (an input, Table 1)",
+    },
+];
+
+/// The rule for a reference quantity, if any.
+pub fn rule(quantity: &str) -> Option<&'static Rule> {
+    RULES.iter().find(|r| r.quantity == quantity)
+}
+
+/// Why a known quantity has no rule, if it is one of them.
+pub fn unanswered(quantity: &str) -> Option<&'static str> {
+    UNANSWERED.iter().find(|u| u.quantity == quantity).map(|u| u.reason)
+}
