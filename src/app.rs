@@ -21,6 +21,9 @@ pub struct RunOptions {
     pub seed: Option<u64>,
     /// The command line, stored in the results file.
     pub command_line: String,
+    /// Parameters given from outside (`--set NAME=VALUE`): each VALUE is an expression of the
+    /// language (`200 mm`), kept by the script's `param NAME = default` instead of its default.
+    pub params: Vec<(String, String)>,
 }
 
 /// Why a run failed. Results written before the failure stay in the file.
@@ -32,6 +35,8 @@ pub enum RunError {
     Output(#[from] OutputError),
     #[error("cannot start {threads} worker threads: {reason}")]
     Threads { threads: usize, reason: String },
+    #[error("--set {name}={text}: {why}")]
+    Param { name: String, text: String, why: String },
 }
 
 /// What a finished run leaves.
@@ -83,6 +88,14 @@ pub fn run(opts: &RunOptions, sink: Sink) -> Result<RunOutcome, RunError> {
         let mut interp = Interpreter::new(commands::registry(), Session::new(opts.seed, Some(results)));
         interp.host.script_dir = opts.script.parent().map(Path::to_path_buf).unwrap_or_default();
         interp.host.script_source = meta.script_source.clone();
+        for (name, text) in &opts.params {
+            let value = interp.eval_text(text).map_err(|why| RunError::Param {
+                name: name.clone(),
+                text: text.clone(),
+                why,
+            })?;
+            interp.set_param(name, value);
+        }
         match sink {
             Sink::Stdout => {}
             Sink::Capture(c) => interp.set_output(Box::new(c)),

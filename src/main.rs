@@ -26,6 +26,10 @@ enum Command {
         /// Random seed; overrides the script's `set seed`.
         #[arg(long)]
         seed: Option<u64>,
+        /// Give a parameter of the script (`param NAME = default`) a value, an expression with
+        /// its unit: `--set h_d="200 mm"`. Repeatable.
+        #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_param)]
+        params: Vec<(String, String)>,
     },
     /// Check scripts without running them; prints every diagnostic, exits 1 if there is any.
     Check {
@@ -104,9 +108,9 @@ enum Model {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Run { script, output, threads, seed } => {
+        Command::Run { script, output, threads, seed, params } => {
             let command_line = std::env::args().collect::<Vec<_>>().join(" ");
-            let opts = RunOptions { script, output, threads, seed, command_line };
+            let opts = RunOptions { script, output, threads, seed, command_line, params };
             match app::run(&opts, Sink::Stdout) {
                 Ok(done) => {
                     eprintln!("results: {}", done.output.display());
@@ -183,6 +187,16 @@ fn main() -> ExitCode {
         Command::Bench { which: Bench::Settle { packing, steps, threads, model } } => {
             bench_settle(packing, steps, threads, model)
         }
+    }
+}
+
+/// `NAME=VALUE` of `--set`.
+fn parse_param(s: &str) -> Result<(String, String), String> {
+    match s.split_once('=') {
+        Some((name, value)) if !name.trim().is_empty() && !value.trim().is_empty() => {
+            Ok((name.trim().to_string(), value.trim().to_string()))
+        }
+        _ => Err(format!("`{s}` is not NAME=VALUE (e.g. h_d=\"200 mm\")")),
     }
 }
 

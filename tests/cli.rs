@@ -84,3 +84,31 @@ fn a_missing_script_is_an_error_not_a_panic() {
     assert!(err.contains("x.impact"), "{err}");
     assert!(!err.contains("panicked"), "{err}");
 }
+
+/// `--set NAME=VALUE` gives a `param` its value (an expression with its unit), and a value that
+/// is not an expression, or no `NAME=`, is a clear error.
+#[test]
+fn set_gives_a_parameter_its_value() {
+    let script = scratch("params.impact", "param h_d = 150 mm\nparam n = 2\nprint \"h_d\", h_d, \"n\", n\n");
+    let out_file = std::env::temp_dir().join(format!("impact-cli-{}-params.h5", std::process::id()));
+    let run = |sets: &[&str]| {
+        let mut c = impact();
+        c.arg("run").arg(&script).arg("-o").arg(&out_file);
+        for s in sets {
+            c.args(["--set", s]);
+        }
+        c.output().unwrap()
+    };
+    let out = run(&[]);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("h_d 0.15 m n 2"), "{out:?}");
+    let out = run(&["h_d=200 mm", "n=2 + 1"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("h_d 0.2 m n 3"), "{out:?}");
+    let out = run(&["h_d=200 furlongs"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--set h_d=200 furlongs:"), "{err}");
+    let out = run(&["h_d"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("is not NAME=VALUE"));
+}

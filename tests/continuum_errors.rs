@@ -11,7 +11,8 @@ fn failure(name: &str, text: &str) -> String {
     std::fs::write(&script, text).unwrap();
     // Results beside the script in the temporary directory, not in the working directory.
     let output = Some(script.with_extension("h5"));
-    let opts = RunOptions { script, output, threads: Some(1), seed: None, command_line: String::new() };
+    let opts =
+        RunOptions { script, output, threads: Some(1), seed: None, command_line: String::new(), params: Vec::new() };
     match app::run(&opts, Sink::Capture(Capture::default())) {
         Ok(_) => panic!("script `{name}` should fail"),
         Err(app::RunError::Script(s)) => s.render_plain(100),

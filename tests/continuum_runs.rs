@@ -16,6 +16,7 @@ fn run(script: PathBuf, threads: usize) -> (String, Vec<(String, Vec<u64>)>) {
         threads: Some(threads),
         seed: None,
         command_line: String::new(),
+        params: Vec::new(),
     };
     if let Err(e) = app::run(&opts, Sink::Capture(capture.clone())) {
         let text = match &e {

@@ -17,7 +17,8 @@ fn failure(name: &str, text: &str) -> String {
     let script = script(name, text);
     // Results beside the script in the temporary directory, not in the working directory.
     let output = Some(script.with_extension("h5"));
-    let opts = RunOptions { script, output, threads: Some(1), seed: None, command_line: String::new() };
+    let opts =
+        RunOptions { script, output, threads: Some(1), seed: None, command_line: String::new(), params: Vec::new() };
     match app::run(&opts, Sink::Capture(Capture::default())) {
         Ok(_) => panic!("script `{name}` should fail"),
         Err(app::RunError::Script(s)) => s.render_plain(100),
@@ -29,7 +30,14 @@ fn failure(name: &str, text: &str) -> String {
 fn printed(name: &str, text: &str, threads: usize) -> String {
     let script = script(name, text);
     let output = Some(script.with_extension(format!("{threads}.h5")));
-    let opts = RunOptions { script, output, threads: Some(threads), seed: None, command_line: String::new() };
+    let opts = RunOptions {
+        script,
+        output,
+        threads: Some(threads),
+        seed: None,
+        command_line: String::new(),
+        params: Vec::new(),
+    };
     let capture = Capture::default();
     app::run(&opts, Sink::Capture(capture.clone())).unwrap_or_else(|e| panic!("{name}: {e}"));
     capture.text()

@@ -16,6 +16,7 @@ fn run(threads: usize, seed: Option<u64>) -> Vec<(String, Vec<u64>)> {
         threads: Some(threads),
         seed,
         command_line: String::new(),
+        params: Vec::new(),
     };
     app::run(&opts, Sink::Capture(Capture::default())).unwrap();
     let data = impact::output::read_datasets(&out).unwrap();

@@ -37,6 +37,7 @@ fn run(tag: &str, main: &str) -> (String, PathBuf) {
         threads: Some(1),
         seed: None,
         command_line: String::new(),
+        params: Vec::new(),
     };
     match app::run(&opts, Sink::Capture(capture.clone())) {
         Ok(_) => (capture.text(), out),

@@ -47,6 +47,7 @@ fn every_example_matches_its_golden_output() {
             threads: Some(1),
             seed: None,
             command_line: String::new(),
+            params: Vec::new(),
         };
         if let Err(e) = app::run(&opts, Sink::Capture(capture.clone())) {
             let rendered = match &e {

@@ -155,6 +155,7 @@ fn crushing_example_does_not_depend_on_the_thread_count() {
             threads: Some(threads),
             seed: None,
             command_line: String::new(),
+            params: Vec::new(),
         };
         app::run(&opts, Sink::Capture(Capture::default())).unwrap();
         let data = impact::output::read_datasets(&out).unwrap();
@@ -200,6 +201,7 @@ print "broken", bond.broken
         threads: Some(1),
         seed: None,
         command_line: String::new(),
+        params: Vec::new(),
     };
     app::run(&opts, Sink::Capture(capture.clone())).unwrap();
     let out = capture.text();

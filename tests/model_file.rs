@@ -30,6 +30,7 @@ fn run(dir: &Path, name: &str, text: &str, threads: usize) -> Result<(Data, Stri
         threads: Some(threads),
         seed: None,
         command_line: String::new(),
+        params: Vec::new(),
     };
     match app::run(&opts, Sink::Capture(capture.clone())) {
         Ok(_) => {}

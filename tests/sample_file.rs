@@ -37,8 +37,14 @@ fn run(dir: &Path, name: &str, text: &str) -> Result<(Vec<(String, Vec<u64>)>, S
     std::fs::write(&script, text).unwrap();
     let out = dir.join(format!("{name}.h5"));
     let capture = Capture::default();
-    let opts =
-        RunOptions { script, output: Some(out.clone()), threads: Some(1), seed: None, command_line: String::new() };
+    let opts = RunOptions {
+        script,
+        output: Some(out.clone()),
+        threads: Some(1),
+        seed: None,
+        command_line: String::new(),
+        params: Vec::new(),
+    };
     match app::run(&opts, Sink::Capture(capture.clone())) {
         Ok(_) => {}
         Err(app::RunError::Script(s)) => return Err(s.render_plain(100)),

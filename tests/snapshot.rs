@@ -96,6 +96,7 @@ snapshot
         threads: Some(1),
         seed: None,
         command_line: String::new(),
+        params: Vec::new(),
     };
     if let Err(e) = app::run(&opts, Sink::Capture(Capture::default())) {
         panic!("{e}");

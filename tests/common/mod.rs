@@ -18,6 +18,7 @@ pub fn run_files(suite: &str, tag: &str, files: &[(&str, &str)]) -> Result<Strin
         threads: Some(1),
         seed: None,
         command_line: String::new(),
+        params: Vec::new(),
     };
     match app::run(&opts, Sink::Capture(capture.clone())) {
         Ok(_) => Ok(capture.text()),

@@ -156,6 +156,13 @@ pub enum StmtKind {
         file: Option<FileId>,
     },
     Global(Vec<(String, Span)>),
+    /// `param name = e` (top level only): assigns `e` unless the run was given the value
+    /// (`impact run --set name=...`, [`crate::Interpreter::set_param`]).
+    Param {
+        name: String,
+        name_span: Span,
+        value: Expr,
+    },
     /// A function call run for its effect.
     Expr(Expr),
 }

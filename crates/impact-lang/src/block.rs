@@ -232,6 +232,16 @@ pub fn parse_program(file: FileId, src: &str, diags: &mut Vec<Diag>) -> Program 
             // Inside a function: assignments go to the globals. At the top level: globals that
             // come from outside the program (a restored model), known to the static check.
             Line::Global(names) => Some(stmt(StmtKind::Global(names))),
+            Line::Param { name, name_span, value } => {
+                if stack.iter().any(|f| matches!(f.open, Open::Fun { .. } | Open::Broken("fun"))) {
+                    diags.push(
+                        Diag::new("impact::parse::misplaced", span, "`param` can only be used outside functions")
+                            .label("inside a function")
+                            .help("declare the parameter at the top of the script; functions read it as a global"),
+                    );
+                }
+                Some(stmt(StmtKind::Param { name, name_span, value }))
+            }
             Line::Assign { target, target_span, indices, value } => {
                 Some(stmt(StmtKind::Assign { target, target_span, indices, value }))
             }

@@ -120,7 +120,7 @@ fn check_bytes_in<C>(
     let mut diags = Vec::new();
     let mut programs = Programs::new();
     let root = load_root(sources, &mut programs, name, path, bytes, &mut diags);
-    diags.extend(check_programs(registry, sources, &programs, root, &BTreeMap::new(), &[]));
+    diags.extend(check_programs(registry, sources, &programs, root, &BTreeMap::new(), &[], &BTreeSet::new()));
     sort_diags(&mut diags, sources);
     cap_diags(&mut diags);
     diags.iter().map(|d| d.resolve(sources)).collect()
@@ -225,6 +225,8 @@ struct Checker<'a, C> {
     scope: Option<FnScope>,
     visiting: Vec<FileId>,
     diags: Vec<Diag>,
+    /// Parameters the run was given (`--set`): their `param` default is not assigned.
+    pinned: BTreeSet<String>,
 }
 
 /// Run the static pass over loaded programs (used by `check_*` and before every run).
@@ -235,8 +237,10 @@ pub(crate) fn check_programs<C>(
     root: FileId,
     preset: &BTreeMap<String, Preset>,
     preset_funs: &[Arc<FunDef>],
+    pinned: &BTreeSet<String>,
 ) -> Vec<Diag> {
     let mut c = Checker {
+        pinned: pinned.clone(),
         reg,
         programs,
         funs: BTreeMap::new(),
@@ -273,13 +277,55 @@ pub(crate) fn check_programs<C>(
     for f in funs {
         c.function(&f);
     }
+    // A value given from outside for a parameter no file declares is a typo, not a default.
+    let mut declared = BTreeSet::new();
+    for p in programs.values() {
+        collect_params(&p.stmts, &mut declared);
+    }
+    for name in pinned.iter().filter(|n| !declared.contains(*n)) {
+        let help = if declared.is_empty() {
+            format!("the script declares no parameters; add `param {name} = <default>` at its top")
+        } else {
+            format!("its parameters: {}", declared.iter().map(String::as_str).collect::<Vec<_>>().join(", "))
+        };
+        c.diags.push(
+            Diag::new(
+                "impact::param::unknown",
+                Span::new(root, 0, 0),
+                format!("`--set {name}` gives a parameter that the script does not declare with `param {name} = ...`"),
+            )
+            .label("in this script")
+            .help(help),
+        );
+    }
     c.diags
+}
+
+/// Names declared by `param` statements, at the top level or in its `if`s and loops.
+fn collect_params(stmts: &[Stmt], out: &mut BTreeSet<String>) {
+    for s in stmts {
+        match &s.kind {
+            StmtKind::Param { name, .. } => {
+                out.insert(name.clone());
+            }
+            StmtKind::LoopRange { body, .. } | StmtKind::LoopWhile { body, .. } => collect_params(body, out),
+            StmtKind::If { branches, otherwise } => {
+                for (_, b) in branches {
+                    collect_params(b, out);
+                }
+                if let Some(b) = otherwise {
+                    collect_params(b, out);
+                }
+            }
+            _ => {}
+        }
+    }
 }
 
 fn collect_assigned(stmts: &[Stmt], out: &mut BTreeSet<String>) {
     for s in stmts {
         match &s.kind {
-            StmtKind::Assign { target, .. } => {
+            StmtKind::Assign { target, .. } | StmtKind::Param { name: target, .. } => {
                 out.insert(target.clone());
             }
             StmtKind::LoopRange { var, body, .. } => {
@@ -472,6 +518,7 @@ impl<C> Checker<'_, C> {
                     self.assign(target, SV::Unknown);
                 }
             }
+            StmtKind::Param { name, name_span, value } => self.param(name, *name_span, value),
             StmtKind::Command { items } => self.command(items, s.span),
             StmtKind::Expr(e) => {
                 self.infer(e);
@@ -688,6 +735,31 @@ impl<C> Checker<'_, C> {
                 }
             }
         }
+    }
+
+    /// `param name = e`: the default's shape, or, when the run was given the value, the given
+    /// one's, whose unit must be the default's (a length stays a length).
+    fn param(&mut self, name: &str, name_span: Span, value: &Expr) {
+        let default = self.infer(value);
+        if !self.pinned.contains(name) {
+            self.assign(name, default);
+            return;
+        }
+        let given = self.env_mut().get(name).cloned().unwrap_or(SV::Unknown);
+        if let (Some(Value::Num(_, dg)), Some(Value::Num(_, dd))) = (given.value(), default.value()) {
+            if dg != dd {
+                self.diags.push(
+                    Diag::new(
+                        "impact::param::units",
+                        value.span,
+                        format!("`{name}` was given as {} but its default here is {}", dg.describe(), dd.describe()),
+                    )
+                    .label(format!("the default, in {dd}"))
+                    .help(format!("give {} for it, e.g. `--set {name}=\"1 {dd}\"`", dd.describe())),
+                );
+            }
+        }
+        let _ = name_span;
     }
 
     fn read_var(&mut self, name: &str, span: Span) -> SV {

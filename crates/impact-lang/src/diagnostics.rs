@@ -233,6 +233,11 @@ pub const CODES: &[(&str, &str)] = &[
     ("impact::index::out_of_range", "a list index outside 1..=len"),
     ("impact::include::not_found", "an included file cannot be read"),
     ("impact::include::cycle", "files include each other in a cycle"),
+    (
+        "impact::param::unknown",
+        "`impact run --set NAME=...` names a parameter the script does not declare with `param`",
+    ),
+    ("impact::param::units", "a value given with `--set` is not in the unit of the `param` default's dimension"),
     ("impact::runtime::assert", "an `assert` condition was false"),
     ("impact::runtime::unassigned", "a variable read before any value was assigned to it"),
     ("impact::runtime::recursion", "user functions nested deeper than the limit (64 calls)"),

@@ -11,7 +11,7 @@ use crate::registry::{
 use crate::span::{FileId, SourceMap, Span};
 use crate::value::{BUILTINS, Value, binary, call_builtin, unary, unit_component};
 use std::cell::RefCell;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::io::Write;
 use std::path::Path;
 use std::rc::Rc;
@@ -73,6 +73,8 @@ pub struct Interpreter<C> {
     frames: Vec<Frame>,
     callbacks: Vec<Callback>,
     out: Box<dyn Write>,
+    /// Parameters given from outside the script ([`Interpreter::set_param`]).
+    pinned: BTreeSet<String>,
 }
 
 impl<C> Interpreter<C> {
@@ -87,6 +89,7 @@ impl<C> Interpreter<C> {
             frames: Vec::new(),
             callbacks: Vec::new(),
             out: Box::new(std::io::stdout()),
+            pinned: BTreeSet::new(),
         }
     }
 
@@ -107,6 +110,24 @@ impl<C> Interpreter<C> {
     /// Set a global variable before a run (e.g. parameters from the command line).
     pub fn set_global(&mut self, name: &str, value: Value) {
         self.globals.insert(name.to_string(), value);
+    }
+
+    /// Give a parameter its value from outside the script (`impact run --set name=value`): the
+    /// script's `param name = ...` then keeps it instead of its default. The script must declare
+    /// the parameter (`impact::param::unknown` otherwise), in the default's unit.
+    pub fn set_param(&mut self, name: &str, value: Value) {
+        self.set_global(name, value);
+        self.pinned.insert(name.to_string());
+    }
+
+    /// Evaluates the text of one expression (`200 mm`, `[1, 2]`) in the global scope: how
+    /// `--set` values are read.
+    pub fn eval_text(&mut self, text: &str) -> Result<Value, String> {
+        let e = crate::parser::parse_default(text)?;
+        let saved = std::mem::take(&mut self.frames);
+        let r = self.eval(&e);
+        self.frames = saved;
+        r.map_err(|e| e.message)
     }
 
     /// All global variables, in name order.
@@ -139,9 +160,9 @@ impl<C> Interpreter<C> {
         let preset: BTreeMap<String, crate::check::Preset> =
             self.globals.iter().map(|(k, v)| (k.clone(), crate::check::Preset::of(v))).collect();
         let known: Vec<std::sync::Arc<FunDef>> = self.functions.values().cloned().collect();
-        let (reg, sources, progs) = (&*self.registry, &self.sources, &programs);
+        let (reg, sources, progs, pinned) = (&*self.registry, &self.sources, &programs, &self.pinned);
         diags.extend(crate::check::on_big_stack(move || {
-            crate::check::check_programs(reg, sources, progs, root, &preset, &known)
+            crate::check::check_programs(reg, sources, progs, root, &preset, &known, pinned)
         }));
         crate::check::sort_diags(&mut diags, &self.sources);
         crate::check::cap_diags(&mut diags);
@@ -317,6 +338,14 @@ impl<C> Interpreter<C> {
                     if let Some(p) = prog {
                         self.exec_block(&p.stmts)?;
                     }
+                }
+                Ok(Flow::Normal)
+            }
+            StmtKind::Param { name, value, .. } => {
+                // A value given from outside (`--set`) stands; the script's is the default.
+                if !self.pinned.contains(name) {
+                    let v = self.eval(value)?;
+                    self.assign(name, v);
                 }
                 Ok(Flow::Normal)
             }

@@ -50,6 +50,11 @@ pub enum Line {
         path_span: Span,
     },
     Global(Vec<(String, Span)>),
+    Param {
+        name: String,
+        name_span: Span,
+        value: Expr,
+    },
     Assign {
         target: String,
         target_span: Span,
@@ -258,11 +263,11 @@ fn rule_words(rule: Rule) -> &'static str {
         cmd_word => "a command",
         kw_then => "`then`",
         kw_if | kw_else | kw_endif | kw_loop | kw_while | kw_endloop | kw_fun | kw_endfun | kw_return | kw_include
-        | kw_define | kw_global | kw_break | kw_continue => "a statement",
+        | kw_define | kw_global | kw_param | kw_break | kw_continue => "a statement",
         keyword => "a name",
         fun_head | endfun | return_stmt | if_head | else_if | else_stmt | endif | loop_while | loop_range | endloop
-        | break_stmt | continue_stmt | include_stmt | global_stmt | assignment | command | call_stmt | statement
-        | lvalue => "a statement",
+        | break_stmt | continue_stmt | include_stmt | global_stmt | param_stmt | assignment | command | call_stmt
+        | statement | lvalue => "a statement",
         _ => "something else",
     }
 }
@@ -404,6 +409,12 @@ impl Builder {
                 Line::Include { path: unescape(inner_str(&s)), path_span: self.span(&s) }
             }
             Rule::global_stmt => Line::Global(it.map(|w| (w.as_str().to_string(), self.span(&w))).collect()),
+            Rule::param_stmt => {
+                let w = it.next().expect("name");
+                let _op = it.next();
+                let value = self.expr(it.next().expect("value"))?;
+                Line::Param { name: w.as_str().to_string(), name_span: self.span(&w), value }
+            }
             Rule::assignment => {
                 let lv = it.next().expect("lvalue");
                 let _op = it.next();
@@ -767,6 +778,7 @@ fn is_keyword(r: Rule) -> bool {
             | kw_include
             | kw_define
             | kw_global
+            | kw_param
             | kw_break
             | kw_continue
     )

@@ -272,3 +272,28 @@ fn run_diagnostics_are_capped() {
     assert_eq!(err.diagnostics[50].code, "impact::check::limit");
     assert!(err.diagnostics[50].message.starts_with("20 more"), "{}", err.diagnostics[50].message);
 }
+
+/// A script run with parameters given from outside (`impact run --set NAME=VALUE`).
+fn run_with_param(name: &str, src: &str, param: &str, value: &str) -> String {
+    let mut it = impact_lang::Interpreter::new(common::registry(), common::TestHost::default());
+    it.set_output(Box::new(impact_lang::SharedBuffer::new()));
+    let v = it.eval_text(value).unwrap();
+    it.set_param(param, v);
+    it.run_source(name, src).expect_err("must fail").render_plain(80)
+}
+
+#[test]
+fn param_given_in_another_unit() {
+    let text = run_with_param("param_units.impact", "param h_d = 150 mm\nprint h_d\n", "h_d", "0.2 s");
+    assert!(text.contains("impact::param::units"), "{text}");
+    insta::assert_snapshot!("param_given_in_another_unit", text);
+}
+
+#[test]
+fn param_not_declared() {
+    let text = run_with_param("param_unknown.impact", "param h_d = 150 mm\nparam n_drops = 15\n", "hd", "0.2 m");
+    assert!(text.contains("impact::param::unknown"), "{text}");
+    insta::assert_snapshot!("param_not_declared", text);
+}
+
+bad!(param_inside_function, "impact::parse::misplaced", "fun f()\n  param x = 1\nendfun\n");

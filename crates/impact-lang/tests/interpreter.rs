@@ -138,6 +138,32 @@ fn host_api() {
     assert!(rendered.contains("u.impact:2:3") && rendered.contains("solver diverged"), "{rendered}");
 }
 
+/// `param name = default` assigns its default unless the host gave the value (`--set`), which
+/// must have the default's dimension; a given name that no `param` declares is an error.
+#[test]
+fn params_take_their_default_or_the_given_value() {
+    let src = "param h_d = 150 mm\nparam n = 2\nif n > 1\n  param label = \"two\"\nendif\nprint h_d, n, label\n";
+    assert_eq!(out(src), "0.15 m 2 two\n");
+    let given = |name: &str, text: &str| {
+        let mut it = Interpreter::new(common::registry(), TestHost::default());
+        let buf = SharedBuffer::new();
+        it.set_output(Box::new(buf.clone()));
+        let v = it.eval_text(text).unwrap();
+        it.set_param(name, v);
+        it.run_source("t.impact", src).map(|_| buf.contents()).map_err(|e| e.render_plain(100))
+    };
+    assert_eq!(given("h_d", "200 mm").unwrap(), "0.2 m 2 two\n");
+    assert_eq!(given("label", "\"three\"").unwrap(), "0.15 m 2 three\n");
+    let e = given("h_d", "0.2").unwrap_err();
+    assert!(e.contains("impact::param::units") && e.contains("its default here is a length"), "{e}");
+    let e = given("hd", "200 mm").unwrap_err();
+    assert!(e.contains("impact::param::unknown") && e.contains("its parameters: h_d, label, n"), "{e}");
+    // Only outside functions; and `param` stays a plain name elsewhere.
+    let e = run("t.impact", "fun f()\n  param x = 1\nendfun\n").unwrap_err();
+    assert!(e.contains("impact::parse::misplaced") && e.contains("outside functions"), "{e}");
+    assert_eq!(out("param = 3\nprint param\n"), "3\n");
+}
+
 /// The registry lists commands (with argument kinds and defaults), functions and events.
 #[test]
 fn registry_reference() {
