@@ -4,6 +4,7 @@
 pub mod app;
 pub mod commands;
 pub mod compare;
+pub mod discrepancy;
 pub mod output;
 pub mod plot;
 pub mod probes;

@@ -70,6 +70,37 @@ enum Command {
         #[arg(long, value_enum, default_value_t = Format::Markdown)]
         format: Format,
     },
+    /// Find the physical effect a model lacks: run it with each candidate effect (parameter
+    /// values), compare each with a reference table, adopt the one that shrinks the gap most, repeat.
+    Discrepancy {
+        /// The model's script with the rubber mat (or the only one).
+        #[arg(long, value_name = "SCRIPT")]
+        with_mat: Option<PathBuf>,
+        /// The model's script without the mat.
+        #[arg(long, value_name = "SCRIPT")]
+        without_mat: Option<PathBuf>,
+        /// Reference table (as for `impact compare`).
+        #[arg(long, value_name = "CSV")]
+        reference: PathBuf,
+        /// A candidate effect: `NAME: param=value; param=value` (repeatable).
+        #[arg(long = "effect", value_name = "EFFECT", required = true)]
+        effects: Vec<String>,
+        /// Parameter values of every run, before the effects' (`NAME=VALUE`, repeatable).
+        #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_param)]
+        params: Vec<(String, String)>,
+        /// Most effects adopted one after another.
+        #[arg(long, default_value_t = 3)]
+        rounds: usize,
+        /// Directory for the runs' results files.
+        #[arg(short, long, default_value = "discrepancy")]
+        output: PathBuf,
+        /// Worker threads of each run. Results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Largest gap, in percent of the reference, that counts as agreement.
+        #[arg(long, default_value_t = 25.0, value_name = "PERCENT")]
+        tolerance: f64,
+    },
     /// Benchmarks.
     Bench {
         #[command(subcommand)]
@@ -176,6 +207,47 @@ fn main() -> ExitCode {
                         Format::Markdown => print!("{}", impact::compare::markdown(&report)),
                         Format::Csv => print!("{}", impact::compare::csv_table(&report)),
                     }
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
+        Command::Discrepancy {
+            with_mat,
+            without_mat,
+            reference,
+            effects,
+            params,
+            rounds,
+            output,
+            threads,
+            tolerance,
+        } => {
+            use impact::discrepancy::{DiscrepancyOptions, Effect, markdown, search};
+            let effects = match effects.iter().map(|e| Effect::parse(e)).collect::<Result<Vec<_>, _>>() {
+                Ok(e) => e,
+                Err(why) => {
+                    eprintln!("error: --effect {why}");
+                    return ExitCode::from(2);
+                }
+            };
+            let opts = DiscrepancyOptions {
+                with_mat,
+                without_mat,
+                reference,
+                tolerance: tolerance / 100.0,
+                base: params,
+                effects,
+                rounds,
+                out_dir: output,
+                threads,
+            };
+            match search(&opts, &mut |line| eprintln!("{line}")) {
+                Ok(outcome) => {
+                    print!("{}", markdown(&outcome));
                     ExitCode::SUCCESS
                 }
                 Err(e) => {

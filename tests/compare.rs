@@ -257,3 +257,45 @@ fn cli_compare_prints_csv() {
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("cannot read the reference table /nonexistent.csv"));
 }
+
+/// A row may name a dataset itself, in any unit of its dimension: measured data of any run.
+#[test]
+fn rows_naming_a_dataset_convert_their_unit() {
+    let _guard = serial();
+    let dir = scratch("generic");
+    let run = dir.join("run.h5");
+    drop_run(&run, true, 3, 0.15);
+    let csv = "quantity,condition,with_mat,without_mat,unit\n\
+               /drops/settlement at drop 3,,12,,mm\n\
+               /drops/peak_impact_force max to drop 3,,0.15,,MN\n\
+               /drops/energy/E_d sum to drop 3,,100,,J\n\
+               /drops/settlement at drop 3,,12,,kN\n\
+               /drops/settlement at drop 3,,12,,furlong\n\
+               /drops/settlement after drop 3,,12,,mm\n";
+    std::fs::write(dir.join("measured.csv"), csv).unwrap();
+    let opts =
+        CompareOptions { with_mat: Some(run), without_mat: None, reference: dir.join("measured.csv"), tolerance: 0.25 };
+    let report = compare(&opts).unwrap();
+    let compared: Vec<&Compared> = report.compared().collect();
+    // S_v at drop 3: 50 mm x 3 / 15 = 10 mm; the largest peak 153 kN = 0.153 MN; E_d 3 x 30 J.
+    assert_eq!(compared.len(), 3);
+    assert_ours(compared[0], [Some(10.0), None]);
+    assert_ours(compared[1], [Some(0.153), None]);
+    assert_ours(compared[2], [Some(90.0), None]);
+    let reasons: Vec<&str> = report
+        .entries
+        .iter()
+        .filter_map(|e| match e {
+            Entry::Skipped { reason, .. } => Some(reason.as_str()),
+            Entry::Compared(_) => None,
+        })
+        .collect();
+    assert_eq!(reasons.len(), 3, "{reasons:?}");
+    assert!(
+        reasons[0].contains("/drops/settlement of") && reasons[0].contains("is in [m], not a force"),
+        "{}",
+        reasons[0]
+    );
+    assert!(reasons[1].contains("`furlong` is not a unit"), "{}", reasons[1]);
+    assert!(reasons[2].contains("no rule maps this quantity"), "{}", reasons[2]);
+}

@@ -8,7 +8,7 @@ pub mod rules;
 
 pub use reference::{Cell, Row};
 pub use render::{csv_table, markdown};
-pub use rules::{Measure, Rule};
+pub use rules::{Answer, Measure, Rule};
 
 use crate::plot::PlotError;
 use std::collections::BTreeMap;
@@ -122,8 +122,13 @@ impl Run {
         }
     }
 
+    /// The `units` attribute of a dataset under `/drops/`.
+    fn units(&self, dataset: &str) -> Option<&str> {
+        self.drops.get(dataset).map(|(_, u)| u.as_str())
+    }
+
     /// One measure's value [SI] from this run alone (not [`Measure::Reduction`]).
-    fn value(&self, measure: Measure) -> Result<f64, String> {
+    fn value(&self, measure: &Measure) -> Result<f64, String> {
         let values = self.through(measure.dataset(), measure.drop())?;
         Ok(match measure {
             Measure::At { .. } | Measure::Reduction { .. } => values[values.len() - 1],
@@ -137,7 +142,8 @@ impl Run {
 #[derive(Debug, Clone)]
 pub struct Compared {
     pub row: Row,
-    pub rule: &'static Rule,
+    /// How the row is read from the runs.
+    pub answer: Answer,
     /// The reference's values, with and without the mat (in the row's unit).
     pub paper: [Option<f64>; 2],
     /// Ours, in the row's unit; `None` where the side is not compared (reason in `why_not`).
@@ -157,7 +163,7 @@ impl Compared {
     /// The mat's effect `(with - without) / |without|`: the reference's and ours, when both
     /// sides of both are there (a reduction row is itself an effect and has none).
     pub fn mat_effect(&self) -> Option<(f64, f64)> {
-        if matches!(self.rule.measure, Measure::Reduction { .. }) {
+        if matches!(self.answer.measure, Measure::Reduction { .. }) {
             return None;
         }
         let effect = |w: Option<f64>, wo: Option<f64>| {
@@ -243,16 +249,18 @@ pub fn compare(opts: &CompareOptions) -> Result<Report, CompareError> {
 
 /// One reference row against the runs.
 fn entry(row: Row, runs: &[Option<Run>; 2]) -> Entry {
-    let Some(rule) = rules::rule(&row.quantity) else {
-        let reason = rules::unanswered(&row.quantity)
-            .map(str::to_string)
-            .unwrap_or_else(|| "no rule maps this quantity to a result (src/compare/rules.rs)".into());
-        return Entry::Skipped { row, reason };
+    let answer = match rules::answer(&row.quantity, &row.unit) {
+        Some(Ok(a)) => a,
+        Some(Err(reason)) => return Entry::Skipped { row, reason },
+        None => {
+            let reason = rules::unanswered(&row.quantity).map(str::to_string).unwrap_or_else(|| {
+                "no rule maps this quantity to a result (src/compare/rules.rs; or name a dataset: \
+                 `/drops/settlement at drop 2`)"
+                    .into()
+            });
+            return Entry::Skipped { row, reason };
+        }
     };
-    if rule.unit != row.unit {
-        let reason = format!("the reference is in `{}`, the rule gives `{}`", row.unit, rule.unit);
-        return Entry::Skipped { row, reason };
-    }
     let cells = [&row.with_mat, &row.without_mat];
     let paper = cells.map(Cell::number);
     let mut ours = [None, None];
@@ -262,7 +270,7 @@ fn entry(row: Row, runs: &[Option<Run>; 2]) -> Entry {
         why_not[i] = match cells[i] {
             Cell::Empty => None,
             Cell::Text(t) => Some(format!("the reference gives `{t}`, not one value")),
-            Cell::Number(_) => match side_value(&row, rule, side, runs) {
+            Cell::Number(_) => match side_value(&row, &answer, side, runs) {
                 Ok(v) => {
                     ours[i] = Some(v);
                     None
@@ -276,23 +284,34 @@ fn entry(row: Row, runs: &[Option<Run>; 2]) -> Entry {
         let reason = if reason.is_empty() { "the reference gives no value".into() } else { reason };
         return Entry::Skipped { row, reason };
     }
-    Entry::Compared(Compared { row, rule, paper, ours, why_not })
+    Entry::Compared(Compared { row, answer, paper, ours, why_not })
 }
 
 /// Our value for one side of a row, in the row's unit, or why there is none.
-fn side_value(row: &Row, rule: &Rule, side: Side, runs: &[Option<Run>; 2]) -> Result<f64, String> {
-    let needed: &[Side] = match rule.measure {
+fn side_value(row: &Row, answer: &Answer, side: Side, runs: &[Option<Run>; 2]) -> Result<f64, String> {
+    let needed: &[Side] = match answer.measure {
         Measure::Reduction { .. } => &Side::BOTH,
         _ => std::slice::from_ref(&Side::BOTH[side.index()]),
     };
     for s in needed {
         let run = runs[s.index()].as_ref().ok_or_else(|| format!("no {} run given", s.flag()))?;
         if let Some(heights) = row.heights() {
-            run.check_heights(&heights, rule.measure.drop())?;
+            run.check_heights(&heights, answer.measure.drop())?;
+        }
+        if let (Some(want), Some(units)) = (answer.unit, run.units(answer.measure.dataset())) {
+            let have = rules::unit_of(units).map(|u| u.0);
+            if have != Some(want) {
+                return Err(format!(
+                    "/drops/{} of {} is in [{units}], not {}",
+                    answer.measure.dataset(),
+                    run.path.display(),
+                    want.describe()
+                ));
+            }
         }
     }
-    let value = |s: Side| runs[s.index()].as_ref().map_or(Err(String::new()), |r| r.value(rule.measure));
-    let si = match rule.measure {
+    let value = |s: Side| runs[s.index()].as_ref().map_or(Err(String::new()), |r| r.value(&answer.measure));
+    let si = match answer.measure {
         Measure::Reduction { .. } => {
             let (w, wo) = (value(Side::WithMat)?, value(Side::WithoutMat)?);
             if wo == 0.0 {
@@ -302,5 +321,5 @@ fn side_value(row: &Row, rule: &Rule, side: Side, runs: &[Option<Run>; 2]) -> Re
         }
         _ => value(side)?,
     };
-    Ok(si * rule.scale)
+    Ok(si * answer.scale)
 }

@@ -71,7 +71,7 @@ pub fn markdown(report: &Report) -> String {
             }
             None => "-".into(),
         };
-        let note = if c.rule.note.is_empty() { String::new() } else { format!(" ({})", c.rule.note) };
+        let note = if c.answer.note.is_empty() { String::new() } else { format!(" ({})", c.answer.note) };
         let _ = writeln!(
             s,
             "| {}{note} | {} | {} | {} | {} | {} | {within} | {effect} |",

@@ -1,25 +1,28 @@
 //! Which per-drop result answers which reference row: the paper's quantities (by the `quantity`
 //! text of paper-values.csv) mapped to `/drops/` datasets, the drop they are read at, and the
-//! factor from SI to the reference's unit.
+//! factor from SI to the reference's unit; and rows that name a dataset themselves
+//! (`/drops/settlement at drop 2`, for measured data of any run).
+
+use std::borrow::Cow;
 
 /// How a run's value is taken from one `/drops/` dataset.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Measure {
     /// The value at drop `drop` (1-based).
-    At { dataset: &'static str, drop: usize },
+    At { dataset: Cow<'static, str>, drop: usize },
     /// The largest value over drops 1 to `drop`.
-    MaxThrough { dataset: &'static str, drop: usize },
+    MaxThrough { dataset: Cow<'static, str>, drop: usize },
     /// The values of drops 1 to `drop` summed (a per-drop amount accumulated).
-    SumThrough { dataset: &'static str, drop: usize },
+    SumThrough { dataset: Cow<'static, str>, drop: usize },
     /// The mat's reduction at drop `drop`, in percent: `100 (without - with) / without`, from
     /// both runs; the reference gives it in its with-mat column.
-    Reduction { dataset: &'static str, drop: usize },
+    Reduction { dataset: Cow<'static, str>, drop: usize },
 }
 
 impl Measure {
     /// The dataset under `/drops/`.
-    pub fn dataset(&self) -> &'static str {
-        match *self {
+    pub fn dataset(&self) -> &str {
+        match self {
             Measure::At { dataset, .. }
             | Measure::MaxThrough { dataset, .. }
             | Measure::SumThrough { dataset, .. }
@@ -39,7 +42,7 @@ impl Measure {
 }
 
 /// One reference quantity and how a run answers it.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct Rule {
     /// The reference row's `quantity`, exactly.
     pub quantity: &'static str,
@@ -62,7 +65,19 @@ pub struct Unanswered {
 }
 
 const fn at(dataset: &'static str, drop: usize) -> Measure {
-    Measure::At { dataset, drop }
+    Measure::At { dataset: Cow::Borrowed(dataset), drop }
+}
+
+const fn reduction(dataset: &'static str, drop: usize) -> Measure {
+    Measure::Reduction { dataset: Cow::Borrowed(dataset), drop }
+}
+
+const fn max_through(dataset: &'static str, drop: usize) -> Measure {
+    Measure::MaxThrough { dataset: Cow::Borrowed(dataset), drop }
+}
+
+const fn sum_through(dataset: &'static str, drop: usize) -> Measure {
+    Measure::SumThrough { dataset: Cow::Borrowed(dataset), drop }
 }
 
 const MM: f64 = 1e3;
@@ -88,14 +103,14 @@ pub const RULES: &[Rule] = &[
     },
     Rule {
         quantity: "lateral displacement reduction at drop 10",
-        measure: Measure::Reduction { dataset: "circumference_change", drop: 10 },
+        measure: reduction("circumference_change", 10),
         scale: 1.0,
         unit: "%",
         note: "of the circumference change",
     },
     Rule {
         quantity: "lateral displacement reduction at drop 15",
-        measure: Measure::Reduction { dataset: "circumference_change", drop: 15 },
+        measure: reduction("circumference_change", 15),
         scale: 1.0,
         unit: "%",
         note: "of the circumference change",
@@ -163,28 +178,16 @@ pub const RULES: &[Rule] = &[
     },
     Rule {
         quantity: "max strain energy E_strain over drops",
-        measure: Measure::MaxThrough { dataset: "energy/E_strain", drop: 15 },
+        measure: max_through("energy/E_strain", 15),
         scale: 1.0,
         unit: "J",
         note: "the largest of drops 1-15",
     },
-    Rule {
-        quantity: "damping energy E_d",
-        measure: Measure::SumThrough { dataset: "energy/E_d", drop: 15 },
-        scale: 1.0,
-        unit: "J",
-        note: FIG18,
-    },
-    Rule {
-        quantity: "bond energy E_pb",
-        measure: Measure::SumThrough { dataset: "energy/E_pb", drop: 15 },
-        scale: 1.0,
-        unit: "J",
-        note: FIG18,
-    },
+    Rule { quantity: "damping energy E_d", measure: sum_through("energy/E_d", 15), scale: 1.0, unit: "J", note: FIG18 },
+    Rule { quantity: "bond energy E_pb", measure: sum_through("energy/E_pb", 15), scale: 1.0, unit: "J", note: FIG18 },
     Rule {
         quantity: "friction energy E_f",
-        measure: Measure::SumThrough { dataset: "energy/E_f", drop: 15 },
+        measure: sum_through("energy/E_f", 15),
         scale: 1.0,
         unit: "J",
         note: FIG18,
@@ -221,9 +224,57 @@ pub const UNANSWERED: &[Unanswered] = &[
     },
 ];
 
-/// The rule for a reference quantity, if any.
-pub fn rule(quantity: &str) -> Option<&'static Rule> {
-    RULES.iter().find(|r| r.quantity == quantity)
+/// How a reference quantity is answered: by the paper's rules, or when it names a dataset
+/// itself (`/drops/NAME at drop K`, `/drops/NAME max to drop K`, `/drops/NAME sum to drop K`), by
+/// that dataset in the row's own unit. `None`: no rule; `Some(Err)`: a dataset row in an unknown
+/// unit.
+pub fn answer(quantity: &str, unit: &str) -> Option<Result<Answer, String>> {
+    if let Some(r) = RULES.iter().find(|r| r.quantity == quantity) {
+        if r.unit != unit {
+            return Some(Err(format!("the reference is in `{unit}`, the rule gives `{}`", r.unit)));
+        }
+        return Some(Ok(Answer { measure: r.measure.clone(), scale: r.scale, unit: None, note: r.note, rule: true }));
+    }
+    let rest = quantity.strip_prefix("/drops/")?;
+    let (dataset, how) = rest.split_once(' ')?;
+    let drop = |prefix: &str| how.strip_prefix(prefix).and_then(|k| k.trim().parse::<usize>().ok()).filter(|k| *k >= 1);
+    let dataset = Cow::Owned(dataset.to_string());
+    let measure = if let Some(drop) = drop("at drop ") {
+        Measure::At { dataset, drop }
+    } else if let Some(drop) = drop("max to drop ") {
+        Measure::MaxThrough { dataset, drop }
+    } else if let Some(drop) = drop("sum to drop ") {
+        Measure::SumThrough { dataset, drop }
+    } else {
+        return None;
+    };
+    let dim = match unit_of(unit) {
+        Some(u) => u,
+        None => return Some(Err(format!("`{unit}` is not a unit (mm, kN, J, -)"))),
+    };
+    Some(Ok(Answer { measure, scale: 1.0 / dim.1, unit: Some(dim.0), note: "", rule: false }))
+}
+
+/// The dimension and SI factor of a reference unit; `-`, `1` and empty are dimensionless.
+pub fn unit_of(text: &str) -> Option<(impact_lang::Dim, f64)> {
+    match text.trim() {
+        "" | "-" | "1" => Some((impact_lang::Dim::NONE, 1.0)),
+        t => impact_lang::parse_unit(t).map(|u| (u.dim, u.apply(1.0))),
+    }
+}
+
+/// How one reference row is read from a run.
+#[derive(Debug, Clone)]
+pub struct Answer {
+    pub measure: Measure,
+    /// Factor from SI to the row's unit.
+    pub scale: f64,
+    /// For a dataset row: the row unit's dimension, checked against the dataset's `units`.
+    pub unit: Option<impact_lang::Dim>,
+    /// What our value is, where it is not plainly the reference's quantity.
+    pub note: &'static str,
+    /// Whether one of [`RULES`] answers it (its unit is then the rule's).
+    pub rule: bool,
 }
 
 /// Why a known quantity has no rule, if it is one of them.

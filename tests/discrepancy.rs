@@ -1,0 +1,107 @@
+//! Tests of `impact discrepancy` on a model whose answer is known by hand: a 1 kg hammer
+//! dropped from 50 mm onto a linear face over a heavy plate (tests/drops.rs's scene). Its peak
+//! force is m g + sqrt((m g)^2 + k m v^2) (energy balance of a mass on a spring under gravity,
+//! v = sqrt(2 g h), k the material mix 2 k1 k2 / (k1 + k2) of face and plate). The "measured"
+//! reference is that formula for a 2e4 N/m face; the model starts with a 5e3 N/m face, and the
+//! search must name the stiffer face, not the heavier hammer, as the missing effect.
+
+use impact::discrepancy::{DiscrepancyOptions, Effect, markdown, search};
+
+const FACE_OBJ: &str = "v -0.2 -0.2 0\nv 0.2 -0.2 0\nv 0.2 0.2 0\nv -0.2 0.2 0\nf 1 2 3\nf 1 3 4\n";
+const G: f64 = 9.81;
+
+fn scene() -> String {
+    let density = 1000.0 / (4.0 / 3.0 * std::f64::consts::PI * 0.05f64.powi(3));
+    format!(
+        "param face_kn = 5e3 N/m
+param hammer_kg = 1 kg
+gravity (0, 0, -9.81) m/s^2
+material stiff density {density} kg/m^3 kn 1e9 N/m ks 1e9 N/m friction 0.5 damping 0
+material floor density 1000 kg/m^3 kn 1e9 N/m ks 1e9 N/m friction 0.5
+material face density 1000 kg/m^3 kn face_kn ks face_kn friction 0.5
+material sample density 2500 kg/m^3 kn 1e6 N/m ks 1e6 N/m friction 0.5 damping 0.7
+wall plane origin (0, 0, 0) normal (0, 0, 1) material floor name floor
+ball create position (0.3, 0, 0.01) m radius 10 mm material sample
+clump create centres [(0, 0, 0) m] radii [50 mm] position (0 m, 0 m, 50 mm) material stiff name plate
+timestep auto safety 0.2
+solve ratio 1e-6 max_steps 400000
+top = z(body.pos(\"plate\")) + 50 mm
+body create hammer mass hammer_kg inertia (1, 1, 1) kg*m^2 position (0 m, 0 m, top) mesh \"face.obj\" material face vertical_only damping 0
+drop hammer hammer plate plate height 50 mm time 30 ms rate 1e6 Hz
+"
+    )
+}
+
+/// The analytic peak force [N] of a hammer of `m` kg on a face of `face_kn` N/m over the plate.
+fn peak(m: f64, face_kn: f64) -> f64 {
+    let k = 2.0 * face_kn * 1e9 / (face_kn + 1e9);
+    let v2 = 2.0 * G * 0.05;
+    m * G + ((m * G).powi(2) + k * m * v2).sqrt()
+}
+
+#[test]
+fn the_search_names_the_planted_effect_and_the_gap_shrinks() {
+    let dir = std::env::temp_dir().join(format!("impact-discrepancy-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("face.obj"), FACE_OBJ).unwrap();
+    std::fs::write(dir.join("model.impact"), scene()).unwrap();
+    let measured = peak(1.0, 2e4);
+    // The same value twice, in N and in kN: the row's unit is converted.
+    let csv = format!(
+        "quantity,condition,with_mat,without_mat,unit\n\
+         /drops/peak_impact_force at drop 1,,{measured},,N\n\
+         /drops/peak_impact_force at drop 1,,{},,kN\n",
+        measured / 1e3
+    );
+    std::fs::write(dir.join("measured.csv"), csv).unwrap();
+    let opts = DiscrepancyOptions {
+        with_mat: Some(dir.join("model.impact")),
+        without_mat: None,
+        reference: dir.join("measured.csv"),
+        tolerance: 0.25,
+        base: Vec::new(),
+        effects: vec![
+            Effect::parse("heavier hammer: hammer_kg=2 kg").unwrap(),
+            Effect::parse("stiffer face: face_kn=2e4 N/m").unwrap(),
+        ],
+        rounds: 3,
+        out_dir: dir.join("runs"),
+        threads: Some(1),
+    };
+    let outcome = search(&opts, &mut |_| {}).unwrap();
+    let gap = |f: f64| (f - measured).abs() / measured;
+
+    let base = outcome.base.summary().unwrap();
+    assert_eq!(base.values, 2);
+    assert!((base.mean_gap - gap(peak(1.0, 5e3))).abs() < 0.01, "base gap {}", base.mean_gap);
+
+    // Round 1: both tried; the stiffer face closes the gap (to the engine's 1% against the
+    // formula), the heavier hammer only part of it.
+    let r1 = &outcome.rounds[0];
+    let by_name = |name: &str| r1.trials.iter().find(|t| t.effects.last().map(String::as_str) == Some(name)).unwrap();
+    let hammer = by_name("heavier hammer").summary().unwrap().mean_gap;
+    let face = by_name("stiffer face").summary().unwrap().mean_gap;
+    assert!((hammer - gap(peak(2.0, 5e3))).abs() < 0.01, "heavier hammer gap {hammer}");
+    assert!(face < 0.01, "stiffer face gap {face}");
+    assert_eq!(r1.trials[r1.adopted.unwrap()].effects, ["stiffer face"]);
+
+    // Round 2: the heavier hammer on top of the stiffer face widens the gap again: not adopted.
+    assert_eq!(outcome.rounds.len(), 2);
+    assert_eq!(outcome.rounds[1].adopted, None);
+    assert_eq!(outcome.last().effects, ["stiffer face"]);
+    let text = markdown(&outcome);
+    assert!(text.contains("Missing effects, in the order they close the gap: stiffer face."), "{text}");
+    assert!(text.contains("--set face_kn=\"2e4 N/m\""), "{text}");
+}
+
+#[test]
+fn effects_parse_or_say_why_not() {
+    let e = Effect::parse("breakage: bonded=true; fragments = 5").unwrap();
+    assert_eq!(e.name, "breakage");
+    assert_eq!(e.sets, [("bonded".to_string(), "true".to_string()), ("fragments".to_string(), "5".to_string())]);
+    assert!(Effect::parse("no colon").unwrap_err().contains("is not NAME: a=1; b=2 mm"));
+    assert!(Effect::parse(": a=1").unwrap_err().contains("no effect name"));
+    assert!(Effect::parse("x: a").unwrap_err().contains("`a` in effect `x` is not NAME=VALUE"));
+    assert!(Effect::parse("x:").unwrap_err().contains("sets no parameter"));
+}
