@@ -122,19 +122,23 @@ fn a_restored_drop_series_continues_the_saved_one() {
     }
     let main = std::fs::read_to_string(quick.join("with_mat.impact")).unwrap();
     let common = std::fs::read_to_string(quick.join("common.impact")).unwrap();
-    assert!(main.contains("include \"common.impact\"") && common.contains("loop k (1, 2)\n"));
+    assert!(main.contains("include \"common.impact\"") && common.contains("loop k (1, n_drops)\n"));
     let (whole, _) = run(&dir, "whole.impact", &main, 1).unwrap();
     let saving = main.replace(
         "include \"common.impact\"",
         "on drop_end call save_model\nfun save_model(k)\n  model save \"m\" + str(k) + \".h5\"\nendfun\ninclude \"common.impact\"",
     );
-    std::fs::write(dir.join("one.impact"), common.replace("loop k (1, 2)\n", "loop k (1, 1)\n")).unwrap();
+    std::fs::write(dir.join("one.impact"), common.replace("loop k (1, n_drops)\n", "loop k (1, 1)\n")).unwrap();
     let saving = saving.replace("include \"common.impact\"", "include \"one.impact\"");
     let (_, text) = run(&dir, "save.impact", &saving, 2).unwrap();
     assert!(text.contains("model: saved to m1.h5") && text.contains("1 drop)"), "{text}");
-    // The restoring script: the probes, callbacks and the loop of the drops left.
+    // The restoring script: the probes, callbacks and the loop of the drops left; the drop
+    // height and count come with the model.
     let series = &common[common.find("drop probe").unwrap()..];
-    let resume = format!("model restore \"m1.h5\"\n{}", series.replace("loop k (1, 2)", "loop k (drop.count + 1, 2)"));
+    let resume = format!(
+        "global h_d, n_drops\nmodel restore \"m1.h5\"\n{}",
+        series.replace("loop k (1, n_drops)", "loop k (drop.count + 1, n_drops)")
+    );
     let (restored, text) = run(&dir, "restore.impact", &resume, 1).unwrap();
     assert!(text.contains("model: restored m1.h5") && text.contains("drop 2 settlement"), "{text}");
     let drops = under(&whole, "/drops/");
