@@ -77,6 +77,10 @@ pub struct Session {
     pub snapshots: Vec<crate::output::snapshot::SnapshotInfo>,
     /// Progress line of a run of drops (drawn only on a terminal).
     pub progress: Option<crate::probes::DropProgress>,
+    /// When the results file was last flushed (wall clock): long stepping flushes it every
+    /// [`crate::commands::model::FLUSH_EVERY`], so a run killed mid-command keeps its recent
+    /// histories.
+    pub last_flush: std::time::Instant,
 }
 
 impl Session {
@@ -106,6 +110,7 @@ impl Session {
             drop_probes: Vec::new(),
             snapshots: Vec::new(),
             progress: None,
+            last_flush: std::time::Instant::now(),
         }
     }
 
@@ -147,6 +152,7 @@ impl Session {
 
     /// Writes pending history samples and records, then flushes the file with `status`.
     pub fn flush(&mut self, status: &str) -> Result<(), OutputError> {
+        self.last_flush = std::time::Instant::now();
         self.take_breaks();
         let Some(out) = self.results.as_mut() else {
             self.pending_breaks.clear();

@@ -112,3 +112,42 @@ fn set_gives_a_parameter_its_value() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("is not NAME=VALUE"));
 }
+
+/// `impact dump` reads the results file of a run that is still writing it. The writer holds
+/// HDF5's file lock (HDF5_USE_FILE_LOCKING, which scripts/test.sh sets for the suite, is
+/// removed for both processes); a reader that took the lock too would fail with "unable to
+/// lock file".
+#[test]
+fn dump_reads_the_file_of_a_running_run() {
+    let script = scratch(
+        "long.impact",
+        "material m density 2500 kg/m^3 kn 1e5 N/m ks 1e5 N/m\n\
+         ball create position (0 m, 0 m, 0.01 m) radius 5 mm material m\n\
+         timestep fix 1e-5 s\n\
+         record start 1\n\
+         cycle 2000000000\n",
+    );
+    let out_h5 = script.with_extension("h5");
+    let _ = std::fs::remove_file(&out_h5);
+    let mut writer = impact()
+        .arg("run")
+        .arg(&script)
+        .arg("-o")
+        .arg(&out_h5)
+        .env_remove("HDF5_USE_FILE_LOCKING")
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let waited = std::time::Instant::now();
+    while !out_h5.exists() && waited.elapsed().as_secs() < 20 {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let dump = impact().arg("dump").arg(&out_h5).env_remove("HDF5_USE_FILE_LOCKING").output().unwrap();
+    let still_running = writer.try_wait().unwrap().is_none();
+    let _ = writer.kill();
+    let _ = writer.wait();
+    assert!(still_running, "the writer ended before the reader read: the test proves nothing");
+    assert!(dump.status.success(), "{}", String::from_utf8_lossy(&dump.stderr));
+    assert!(String::from_utf8_lossy(&dump.stdout).contains("@status = \"running\""), "{dump:?}");
+}

@@ -149,13 +149,21 @@ pub(crate) fn run_steps(it: &mut Interp, n: u64) -> Result<(), RuntimeError> {
     Ok(())
 }
 
+/// Wall time between flushes of the results file while stepping: a run killed inside a long
+/// `cycle`, `solve` or drop keeps its histories, records and breaks up to a minute old.
+pub(crate) const FLUSH_EVERY: std::time::Duration = std::time::Duration::from_secs(60);
+
+/// Most steps between two looks at the clock (for [`FLUSH_EVERY`]); stepping in chunks does not
+/// change the steps taken.
+const MAX_CHUNK: u64 = 2_000;
+
 /// Steps until the next history sample or callback, at most `left`.
 fn next_chunk(it: &Interp, left: u64) -> u64 {
     if it.subscribed("cycle") || it.subscribed("bond_break") {
         return 1;
     }
     let step = it.host.world.step_count();
-    it.host.histories.iter().map(|h| h.every - step % h.every).fold(left, u64::min).max(1)
+    it.host.histories.iter().map(|h| h.every - step % h.every).fold(left.min(MAX_CHUNK), u64::min).max(1)
 }
 
 /// Samples the histories that are due and fires `cycle` callbacks.
@@ -197,7 +205,11 @@ fn after_steps(it: &mut Interp) -> Result<(), RuntimeError> {
     if it.subscribed("cycle") {
         it.fire("cycle", &[Value::scalar(step as f64)])?;
     }
-    super::bond::fire_breaks(it)
+    super::bond::fire_breaks(it)?;
+    if it.host.last_flush.elapsed() >= FLUSH_EVERY {
+        flush(it, "running")?;
+    }
+    Ok(())
 }
 
 /// Writes pending results; an output failure stops the run.

@@ -14,7 +14,7 @@ const DIGITS: usize = 6;
 /// are left out so the digest of a run depends only on its script and seed.
 pub fn digest(path: &Path) -> Result<String, OutputError> {
     let read_err = |source| OutputError::Read { path: path.to_path_buf(), source };
-    let file = hdf5::File::open(path).map_err(read_err)?;
+    let file = super::open_for_reading(path).map_err(read_err)?;
     let mut out = String::new();
     render_group(&file, "/", &mut out).map_err(read_err)?;
     Ok(out)

@@ -25,6 +25,14 @@ pub enum OutputError {
     BadName { name: String },
 }
 
+/// Opens a results file to read it, without HDF5's file lock: `impact dump`, `plot` and
+/// `compare` read the file of a run that is still writing it (the writer holds the lock), and
+/// see what it flushed so far (every completed drop). What `HDF5_USE_FILE_LOCKING=FALSE` does,
+/// for readers only.
+pub fn open_for_reading(path: &Path) -> hdf5::Result<hdf5::File> {
+    hdf5::File::with_options().with_fapl(|p| p.file_locking(false)).open(path)
+}
+
 /// What is known about a run when its results file is opened.
 #[derive(Debug, Clone)]
 pub struct RunMeta {
@@ -65,6 +73,8 @@ impl ResultsFile {
             .create(schema::ATTR_SEED)
             .and_then(|a| a.write_scalar(&meta.seed))
             .map_err(|source| out.write_err(schema::ATTR_SEED, source))?;
+        // Valid from the start: a run killed before its first flush leaves a readable file.
+        out.file.flush().map_err(|source| out.write_err("/", source))?;
         Ok(out)
     }
 

@@ -191,7 +191,8 @@ fn read_file(path: &Path) -> Result<Vec<Series>, PlotError> {
     if !path.exists() {
         return Err(PlotError::NotFound { path: path.to_path_buf() });
     }
-    let file = hdf5::File::open(path).map_err(|source| PlotError::Open { path: path.to_path_buf(), source })?;
+    let file =
+        crate::output::open_for_reading(path).map_err(|source| PlotError::Open { path: path.to_path_buf(), source })?;
     let mut out = Vec::new();
     let reader = Reader { path };
     if let Ok(g) = file.group(schema::GROUP_HISTORIES) {
@@ -213,7 +214,8 @@ pub fn read_drops(path: &Path) -> Result<BTreeMap<String, (Vec<f64>, String)>, P
     if !path.exists() {
         return Err(PlotError::NotFound { path: path.to_path_buf() });
     }
-    let file = hdf5::File::open(path).map_err(|source| PlotError::Open { path: path.to_path_buf(), source })?;
+    let file =
+        crate::output::open_for_reading(path).map_err(|source| PlotError::Open { path: path.to_path_buf(), source })?;
     let mut series = Vec::new();
     if let Ok(g) = file.group(GROUP_DROPS) {
         Reader { path }.series(&g, GROUP_DROPS, Axis::Drop, &mut series)?;
