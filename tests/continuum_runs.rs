@@ -1,7 +1,8 @@
 //! Continuum runs through the session: the time rule (the zones catch up with the DEM clock in
 //! their own stable sub-steps) and thread-count independence of zone results.
 
-use impact::app::{self, Capture, RunOptions, Sink};
+mod common;
+
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -9,24 +10,8 @@ fn run(script: PathBuf, threads: usize) -> (String, Vec<(String, Vec<u64>)>) {
     static RUNS: AtomicUsize = AtomicUsize::new(0);
     let k = RUNS.fetch_add(1, Ordering::Relaxed);
     let out = std::env::temp_dir().join(format!("impact-zone-runs-{}-{k}.h5", std::process::id()));
-    let capture = Capture::default();
-    let opts = RunOptions {
-        script,
-        output: Some(out.clone()),
-        threads: Some(threads),
-        seed: None,
-        command_line: String::new(),
-        params: Vec::new(),
-    };
-    if let Err(e) = app::run(&opts, Sink::Capture(capture.clone())) {
-        let text = match &e {
-            app::RunError::Script(s) => s.render_plain(100),
-            other => other.to_string(),
-        };
-        panic!("run failed:\n{text}");
-    }
-    let data = impact::output::read_datasets(&out).unwrap();
-    (capture.text(), data.into_iter().map(|(k, v)| (k, v.into_iter().map(f64::to_bits).collect())).collect())
+    let printed = common::run_script(&script, &out, threads, None).unwrap_or_else(|e| panic!("run failed:\n{e}"));
+    (printed, common::bits(&out))
 }
 
 fn scratch(name: &str, text: &str) -> PathBuf {

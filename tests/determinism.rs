@@ -1,6 +1,7 @@
 //! The same script and seed give bitwise-identical HDF5 datasets for 1, 2 and 4 threads.
 
-use impact::app::{self, Capture, RunOptions, Sink};
+mod common;
+
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -10,17 +11,8 @@ fn run(threads: usize, seed: Option<u64>) -> Vec<(String, Vec<u64>)> {
     static RUNS: AtomicUsize = AtomicUsize::new(0);
     let k = RUNS.fetch_add(1, Ordering::Relaxed);
     let out = std::env::temp_dir().join(format!("impact-det-{}-{k}.h5", std::process::id()));
-    let opts = RunOptions {
-        script: root.join("examples/dem/settle.impact"),
-        output: Some(out.clone()),
-        threads: Some(threads),
-        seed,
-        command_line: String::new(),
-        params: Vec::new(),
-    };
-    app::run(&opts, Sink::Capture(Capture::default())).unwrap();
-    let data = impact::output::read_datasets(&out).unwrap();
-    data.into_iter().map(|(k, v)| (k, v.into_iter().map(f64::to_bits).collect())).collect()
+    common::run_script(&root.join("examples/dem/settle.impact"), &out, threads, seed).unwrap();
+    common::bits(&out)
 }
 
 #[test]

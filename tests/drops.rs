@@ -6,7 +6,6 @@
 
 mod common;
 
-use impact::app::{self, Capture, RunOptions, Sink};
 use std::path::{Path, PathBuf};
 
 /// Serialises the tests: HDF5 opens files without close-on-exec, so the child process of one
@@ -17,9 +16,7 @@ fn serial() -> std::sync::MutexGuard<'static, ()> {
 }
 
 fn scratch(tag: &str, files: &[(&str, &str)]) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("impact-drops-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::scratch_dir("drops", tag);
     for (name, text) in files {
         std::fs::write(dir.join(name), text).unwrap();
     }
@@ -29,21 +26,9 @@ fn scratch(tag: &str, files: &[(&str, &str)]) -> PathBuf {
 /// Runs `main` in a fresh directory; returns what it printed and the results path.
 fn run(tag: &str, main: &str) -> (String, PathBuf) {
     let dir = scratch(tag, &[("main.impact", main), ("face.obj", FACE_OBJ)]);
-    let capture = Capture::default();
     let out = dir.join("out.h5");
-    let opts = RunOptions {
-        script: dir.join("main.impact"),
-        output: Some(out.clone()),
-        threads: Some(1),
-        seed: None,
-        command_line: String::new(),
-        params: Vec::new(),
-    };
-    match app::run(&opts, Sink::Capture(capture.clone())) {
-        Ok(_) => (capture.text(), out),
-        Err(app::RunError::Script(s)) => panic!("{}\n{}", capture.text(), s.render_plain(100)),
-        Err(other) => panic!("{other}"),
-    }
+    let printed = common::run_script(&dir.join("main.impact"), &out, 1, None).unwrap_or_else(|e| panic!("{e}"));
+    (printed, out)
 }
 
 /// A 0.4 m square face at z = 0 of its frame.

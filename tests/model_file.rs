@@ -3,18 +3,14 @@
 //! golden"), at another thread count, for breakable bonded fragments and for the coupled drop
 //! test with its drop series; bad model files and a restore after drops get clear errors.
 
-use impact::app::{self, Capture, RunOptions, Sink};
+mod common;
+
+use common::Bits as Data;
 use impact::output::model_file::{self, ModelInfo};
 use std::path::{Path, PathBuf};
 
-/// Datasets of a results file as bits, by name.
-type Data = Vec<(String, Vec<u64>)>;
-
 fn scratch(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("impact-model-file-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch_dir("model-file", tag)
 }
 
 /// Runs `text` as `dir/name` at `threads`; the datasets and the printed text, or the error
@@ -23,22 +19,9 @@ fn run(dir: &Path, name: &str, text: &str, threads: usize) -> Result<(Data, Stri
     let script = dir.join(name);
     std::fs::write(&script, text).unwrap();
     let out = dir.join(format!("{name}.h5"));
-    let capture = Capture::default();
-    let opts = RunOptions {
-        script,
-        output: Some(out.clone()),
-        threads: Some(threads),
-        seed: None,
-        command_line: String::new(),
-        params: Vec::new(),
-    };
-    match app::run(&opts, Sink::Capture(capture.clone())) {
-        Ok(_) => {}
-        Err(app::RunError::Script(s)) => return Err(s.render_plain(100).replace(&dir.display().to_string(), "<dir>")),
-        Err(other) => return Err(other.to_string()),
-    }
-    let data = impact::output::read_datasets(&out).unwrap();
-    Ok((data.into_iter().map(|(k, v)| (k, v.into_iter().map(f64::to_bits).collect())).collect(), capture.text()))
+    let printed =
+        common::run_script(&script, &out, threads, None).map_err(|e| e.replace(&dir.display().to_string(), "<dir>"))?;
+    Ok((common::bits(&out), printed))
 }
 
 /// The datasets of `d` under `group` (e.g. "/drops/"), by name.

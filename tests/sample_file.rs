@@ -2,7 +2,8 @@
 //! results as the run that generated it (the property the quick examples and the
 //! discrepancy workflow rely on), and bad sample files get clear errors.
 
-use impact::app::{self, Capture, RunOptions, Sink};
+mod common;
+
 use std::path::{Path, PathBuf};
 
 /// A small sample (30 mm-ish grains in a 50 mm mould, 1/100 of the paper's stiffness): the
@@ -36,28 +37,12 @@ fn run(dir: &Path, name: &str, text: &str) -> Result<(Vec<(String, Vec<u64>)>, S
     let script = dir.join(name);
     std::fs::write(&script, text).unwrap();
     let out = dir.join(format!("{name}.h5"));
-    let capture = Capture::default();
-    let opts = RunOptions {
-        script,
-        output: Some(out.clone()),
-        threads: Some(1),
-        seed: None,
-        command_line: String::new(),
-        params: Vec::new(),
-    };
-    match app::run(&opts, Sink::Capture(capture.clone())) {
-        Ok(_) => {}
-        Err(app::RunError::Script(s)) => return Err(s.render_plain(100)),
-        Err(other) => return Err(other.to_string()),
-    }
-    let data = impact::output::read_datasets(&out).unwrap();
-    Ok((data.into_iter().map(|(k, v)| (k, v.into_iter().map(f64::to_bits).collect())).collect(), capture.text()))
+    let printed = common::run_script(&script, &out, 1, None)?;
+    Ok((common::bits(&out), printed))
 }
 
 fn scratch(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("impact-sample-file-{tag}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch_dir("sample-file", tag)
 }
 
 #[test]
