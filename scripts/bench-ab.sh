@@ -58,9 +58,11 @@ case "$case_name" in
     copies+=("$fd" "$script")
     sed 's/max_steps 20000/max_steps 4000/g' $paper/full_drop.impact > "$fd"
     grep -q "max_steps 4000" "$fd" || { echo "bench-ab: full_drop.impact changed; update this script" >&2; exit 1; }
-    sed -e 's/^n_drops = .*/n_drops = 1/' -e 's/^max_drop_time = .*/max_drop_time = 15 ms/' \
+    # sed, not --set: the OLD build may predate `param`'s --set (it must still read `param`).
+    sed -e 's/^param n_drops = .*/param n_drops = 1/' -e 's/^param max_drop_time = .*/param max_drop_time = 15 ms/' \
         -e 's/include "full_drop.impact"/include ".ab_full_drop.impact"/' $paper/with_mat_h150.impact > "$script"
-    grep -q '.ab_full_drop.impact' "$script" || { echo "bench-ab: with_mat_h150.impact changed; update this script" >&2; exit 1; }
+    grep -q '.ab_full_drop.impact' "$script" && grep -q '^param n_drops = 1$' "$script" \
+      || { echo "bench-ab: with_mat_h150.impact changed; update this script" >&2; exit 1; }
     ;;
   rest)
     script=$paper/.ab_rest.impact

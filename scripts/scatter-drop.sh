@@ -50,9 +50,8 @@ for seed in $seeds; do
   for case in with_mat without_mat; do
     c="$paper/.scatter_${case}_$tag.impact"
     copies+=("$c")
-    sed -e "s/^n_drops = 15$/n_drops = $drops/" -e "s|include \"full_drop.impact\"|include \"$(basename "$drop")\"|" \
-      "$paper/${case}_h150.impact" > "$c"
-    grep -q "n_drops = $drops" "$c" || { echo "scatter-drop: ${case}_h150.impact changed; update this script" >&2; exit 1; }
+    sed -e "s|include \"full_drop.impact\"|include \"$(basename "$drop")\"|" "$paper/${case}_h150.impact" > "$c"
+    grep -q "include \"$(basename "$drop")\"" "$c" || { echo "scatter-drop: ${case}_h150.impact changed; update this script" >&2; exit 1; }
   done
   echo "scatter-drop: $tag: making the sample ($(date +%T))"
   (cd "$paper" && "$bin" run "$(basename "$make")" -o "$out/make_$tag.h5" --threads 2 > "$out/make_$tag.out" 2> "$out/make_$tag.err")
@@ -60,7 +59,7 @@ for seed in $seeds; do
   echo "scatter-drop: $tag: $drops drops with and without the mat ($(date +%T))"
   for case in with_mat without_mat; do
     name=${case%_mat}_$tag
-    (cd "$paper" && "$bin" run ".scatter_${case}_$tag.impact" -o "$out/$name.h5" --threads 1 > "$out/$name.out" 2> "$out/$name.err") &
+    (cd "$paper" && "$bin" run ".scatter_${case}_$tag.impact" -o "$out/$name.h5" --threads 1 --set n_drops="$drops" > "$out/$name.out" 2> "$out/$name.err") &
   done
   wait
 done
