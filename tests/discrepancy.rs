@@ -7,29 +7,18 @@
 
 use impact::discrepancy::{DiscrepancyOptions, Effect, markdown, search};
 
-const FACE_OBJ: &str = "v -0.2 -0.2 0\nv 0.2 -0.2 0\nv 0.2 0.2 0\nv -0.2 0.2 0\nf 1 2 3\nf 1 3 4\n";
+mod common;
+
+use common::FACE_OBJ;
+
 const G: f64 = 9.81;
 
+/// tests/common's hammer scene with the face stiffness and the hammer mass as parameters
+/// (1000 kg plate on a 1e9 N/m floor, undamped), one drop from 50 mm for 30 ms sampled at 1 MHz.
 fn scene() -> String {
-    let density = 1000.0 / (4.0 / 3.0 * std::f64::consts::PI * 0.05f64.powi(3));
-    format!(
-        "param face_kn = 5e3 N/m
-param hammer_kg = 1 kg
-gravity (0, 0, -9.81) m/s^2
-material stiff density {density} kg/m^3 kn 1e9 N/m ks 1e9 N/m friction 0.5 damping 0
-material floor density 1000 kg/m^3 kn 1e9 N/m ks 1e9 N/m friction 0.5
-material face density 1000 kg/m^3 kn face_kn ks face_kn friction 0.5
-material sample density 2500 kg/m^3 kn 1e6 N/m ks 1e6 N/m friction 0.5 damping 0.7
-wall plane origin (0, 0, 0) normal (0, 0, 1) material floor name floor
-ball create position (0.3, 0, 0.01) m radius 10 mm material sample
-clump create centres [(0, 0, 0) m] radii [50 mm] position (0 m, 0 m, 50 mm) material stiff name plate
-timestep auto safety 0.2
-solve ratio 1e-6 max_steps 400000
-top = z(body.pos(\"plate\")) + 50 mm
-body create hammer mass hammer_kg inertia (1, 1, 1) kg*m^2 position (0 m, 0 m, top) mesh \"face.obj\" material face vertical_only damping 0
-drop hammer hammer plate plate height 50 mm time 30 ms rate 1e6 Hz
-"
-    )
+    "param face_kn = 5e3 N/m\nparam hammer_kg = 1 kg\n".to_string()
+        + &common::hammer_scene(1e9, 1000.0, "hammer_kg", "face_kn", 0.0)
+        + "drop hammer hammer plate plate height 50 mm time 30 ms rate 1e6 Hz\n"
 }
 
 /// The analytic peak force [N] of a hammer of `m` kg on a face of `face_kn` N/m over the plate.

@@ -31,8 +31,7 @@ fn run(tag: &str, main: &str) -> (String, PathBuf) {
     (printed, out)
 }
 
-/// A 0.4 m square face at z = 0 of its frame.
-const FACE_OBJ: &str = "v -0.2 -0.2 0\nv 0.2 -0.2 0\nv 0.2 0.2 0\nv -0.2 0.2 0\nf 1 2 3\nf 1 3 4\n";
+use common::FACE_OBJ;
 
 /// Numbers printed after `label` on its line.
 fn numbers(out: &str, label: &str) -> Vec<f64> {
@@ -47,27 +46,10 @@ fn read(path: &Path, name: &str) -> (Vec<f64>, String) {
     (ds.read_raw::<f64>().unwrap(), units.as_str().to_string())
 }
 
-/// A plate (one heavy sphere, a clump) on a floor plane, a sample sphere beside it, and a
-/// vertical-only hammer whose face touches the plate's top. `floor_kn`, `plate_kg`, `hammer`
-/// (mass, face material kn) and `damping` set the case.
+/// tests/common's hammer scene with numbers: `floor_kn` [N/m], `plate_kg`, `hammer_kg`,
+/// `face_kn` [N/m] and the local `damping`.
 fn scene(floor_kn: f64, plate_kg: f64, hammer_kg: f64, face_kn: f64, damping: f64) -> String {
-    let r = 0.05;
-    let density = plate_kg / (4.0 / 3.0 * std::f64::consts::PI * r * r * r);
-    format!(
-        "gravity (0, 0, -9.81) m/s^2
-material stiff density {density} kg/m^3 kn 1e9 N/m ks 1e9 N/m friction 0.5 damping {damping}
-material floor density 1000 kg/m^3 kn {floor_kn} N/m ks {floor_kn} N/m friction 0.5
-material face density 1000 kg/m^3 kn {face_kn} N/m ks {face_kn} N/m friction 0.5
-material sample density 2500 kg/m^3 kn 1e6 N/m ks 1e6 N/m friction 0.5 damping 0.7
-wall plane origin (0, 0, 0) normal (0, 0, 1) material floor name floor
-ball create position (0.3, 0, 0.01) m radius 10 mm material sample
-clump create centres [(0, 0, 0) m] radii [50 mm] position (0 m, 0 m, 50 mm) material stiff name plate
-timestep auto safety 0.2
-solve ratio 1e-6 max_steps 400000
-top = z(body.pos(\"plate\")) + 50 mm
-body create hammer mass {hammer_kg} kg inertia (1, 1, 1) kg*m^2 position (0 m, 0 m, top) mesh \"face.obj\" material face vertical_only damping {damping}
-"
-    )
+    common::hammer_scene(floor_kn, plate_kg, &format!("{hammer_kg} kg"), &format!("{face_kn} N/m"), damping)
 }
 
 /// The light hammer's mass [kg] and gravity [m/s^2] of the linear-contact cases.

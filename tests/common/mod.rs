@@ -53,3 +53,31 @@ pub fn run_files(suite: &str, tag: &str, files: &[(&str, &str)]) -> Result<Strin
     }
     run_script(&dir.join("main.impact"), &dir.join("out.h5"), 1, None)
 }
+
+/// A 0.4 m square face at z = 0 of its frame: the hammer face of [`hammer_scene`].
+pub const FACE_OBJ: &str = "v -0.2 -0.2 0\nv 0.2 -0.2 0\nv 0.2 0.2 0\nv -0.2 0.2 0\nf 1 2 3\nf 1 3 4\n";
+
+/// A plate (one heavy sphere of radius 50 mm, a clump named `plate`) on a floor plane, a sample
+/// sphere beside it, and a vertical-only hammer (`hammer`, its face `face.obj`, [`FACE_OBJ`])
+/// whose face touches the plate's top, at rest. `floor_kn` [N/m], `plate_kg` and `damping`
+/// (local, of plate and hammer) are numbers; `hammer_mass` and `face_kn` are script
+/// expressions (`"1 kg"`, `"face_kn"`), so a scene can take them from `param`s.
+pub fn hammer_scene(floor_kn: f64, plate_kg: f64, hammer_mass: &str, face_kn: &str, damping: f64) -> String {
+    let r = 0.05;
+    let density = plate_kg / (4.0 / 3.0 * std::f64::consts::PI * r * r * r);
+    format!(
+        "gravity (0, 0, -9.81) m/s^2
+material stiff density {density} kg/m^3 kn 1e9 N/m ks 1e9 N/m friction 0.5 damping {damping}
+material floor density 1000 kg/m^3 kn {floor_kn} N/m ks {floor_kn} N/m friction 0.5
+material face density 1000 kg/m^3 kn {face_kn} ks {face_kn} friction 0.5
+material sample density 2500 kg/m^3 kn 1e6 N/m ks 1e6 N/m friction 0.5 damping 0.7
+wall plane origin (0, 0, 0) normal (0, 0, 1) material floor name floor
+ball create position (0.3, 0, 0.01) m radius 10 mm material sample
+clump create centres [(0, 0, 0) m] radii [50 mm] position (0 m, 0 m, 50 mm) material stiff name plate
+timestep auto safety 0.2
+solve ratio 1e-6 max_steps 400000
+top = z(body.pos(\"plate\")) + 50 mm
+body create hammer mass {hammer_mass} inertia (1, 1, 1) kg*m^2 position (0 m, 0 m, top) mesh \"face.obj\" material face vertical_only damping {damping}
+"
+    )
+}
