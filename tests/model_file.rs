@@ -210,3 +210,31 @@ fn a_model_files_time_dumps_as_a_float() {
     assert!(text.contains("/ @time = 1.50000e-1") && text.contains("/ @steps = 148837"), "{text}");
     assert!(text.contains("/ @format = \"impact-model\""), "{text}");
 }
+
+/// A restore brings back the saved variables, except a parameter given on the command line
+/// (`impact run --set`): a resumed case can run more drops than the saved one planned.
+#[test]
+fn a_given_parameter_keeps_its_value_through_a_restore() {
+    let dir = scratch("param");
+    let saving = "material m density 2500 kg/m^3 kn 1e5 N/m ks 1e5 N/m\n\
+                  ball create position (0 m, 0 m, 0 m) radius 5 mm material m\n\
+                  n_drops = 15\nmodel save \"m.h5\"\n";
+    run(&dir, "save.impact", saving, 1).unwrap();
+    let resume = "global n_drops\nmodel restore \"m.h5\"\nparam n_drops = n_drops\nprint \"n_drops\", n_drops\n";
+    std::fs::write(dir.join("resume.impact"), resume).unwrap();
+    let resumed = |params: Vec<(String, String)>| {
+        let capture = impact::app::Capture::default();
+        let opts = impact::app::RunOptions {
+            script: dir.join("resume.impact"),
+            output: Some(dir.join("resume.h5")),
+            threads: Some(1),
+            seed: None,
+            command_line: String::new(),
+            params,
+        };
+        impact::app::run(&opts, impact::app::Sink::Capture(capture.clone())).map_err(|e| e.to_string()).unwrap();
+        capture.text()
+    };
+    assert!(resumed(Vec::new()).contains("n_drops 15\n"));
+    assert!(resumed(vec![("n_drops".into(), "20".into())]).contains("n_drops 20\n"));
+}

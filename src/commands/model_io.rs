@@ -168,8 +168,12 @@ fn restore(it: &mut Interp, a: &Args) -> Result<(), RuntimeError> {
             }
         }
     }
+    // A parameter given on the command line (`--set`) keeps its value: the restored run is
+    // the saved one with that change (e.g. more drops).
     for (name, value) in globals {
-        it.set_global(&name, value);
+        if !it.is_param_given(&name) {
+            it.set_global(&name, value);
+        }
     }
     // The saved drops are in the file from here on, even if this run stops before its first.
     super::model::flush(it, "running")?;

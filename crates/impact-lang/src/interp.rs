@@ -120,6 +120,11 @@ impl<C> Interpreter<C> {
         self.pinned.insert(name.to_string());
     }
 
+    /// Whether `name` was given from outside ([`Interpreter::set_param`]).
+    pub fn is_param_given(&self, name: &str) -> bool {
+        self.pinned.contains(name)
+    }
+
     /// Evaluates the text of one expression (`200 mm`, `[1, 2]`) in the global scope: how
     /// `--set` values are read.
     pub fn eval_text(&mut self, text: &str) -> Result<Value, String> {
