@@ -301,69 +301,56 @@ pub(crate) fn check_programs<C>(
     c.diags
 }
 
+/// Calls `f` on every statement of `stmts` and of the `if`s and loops inside them (not the
+/// bodies of functions, which are not statements here).
+fn for_each_nested<'a>(stmts: &'a [Stmt], f: &mut impl FnMut(&'a Stmt)) {
+    for s in stmts {
+        f(s);
+        match &s.kind {
+            StmtKind::LoopRange { body, .. } | StmtKind::LoopWhile { body, .. } => for_each_nested(body, f),
+            StmtKind::If { branches, otherwise } => {
+                for (_, b) in branches {
+                    for_each_nested(b, f);
+                }
+                if let Some(b) = otherwise {
+                    for_each_nested(b, f);
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
 /// Names declared by `param` statements, at the top level or in its `if`s and loops.
 fn collect_params(stmts: &[Stmt], out: &mut BTreeSet<String>) {
-    for s in stmts {
-        match &s.kind {
-            StmtKind::Param { name, .. } => {
-                out.insert(name.clone());
-            }
-            StmtKind::LoopRange { body, .. } | StmtKind::LoopWhile { body, .. } => collect_params(body, out),
-            StmtKind::If { branches, otherwise } => {
-                for (_, b) in branches {
-                    collect_params(b, out);
-                }
-                if let Some(b) = otherwise {
-                    collect_params(b, out);
-                }
-            }
-            _ => {}
+    for_each_nested(stmts, &mut |s| {
+        if let StmtKind::Param { name, .. } = &s.kind {
+            out.insert(name.clone());
         }
-    }
+    });
 }
 
+/// Names a block assigns: assignments, parameters, loop variables, and a top-level `global a,
+/// b` (variables a restored model brings, `model restore`).
 fn collect_assigned(stmts: &[Stmt], out: &mut BTreeSet<String>) {
-    for s in stmts {
-        match &s.kind {
-            StmtKind::Assign { target, .. } | StmtKind::Param { name: target, .. } => {
-                out.insert(target.clone());
-            }
-            StmtKind::LoopRange { var, body, .. } => {
-                out.insert(var.clone());
-                collect_assigned(body, out);
-            }
-            StmtKind::LoopWhile { body, .. } => collect_assigned(body, out),
-            // A top-level `global a, b`: variables a restored model brings (`model restore`).
-            StmtKind::Global(names) => out.extend(names.iter().map(|(n, _)| n.clone())),
-            StmtKind::If { branches, otherwise } => {
-                for (_, b) in branches {
-                    collect_assigned(b, out);
-                }
-                if let Some(b) = otherwise {
-                    collect_assigned(b, out);
-                }
-            }
-            _ => {}
+    for_each_nested(stmts, &mut |s| match &s.kind {
+        StmtKind::Assign { target: name, .. }
+        | StmtKind::Param { name, .. }
+        | StmtKind::LoopRange { var: name, .. } => {
+            out.insert(name.clone());
         }
-    }
+        StmtKind::Global(names) => out.extend(names.iter().map(|(n, _)| n.clone())),
+        _ => {}
+    });
 }
 
+/// Names a block declares `global`.
 fn collect_globals(stmts: &[Stmt], out: &mut BTreeSet<String>) {
-    for s in stmts {
-        match &s.kind {
-            StmtKind::Global(names) => out.extend(names.iter().map(|(n, _)| n.clone())),
-            StmtKind::LoopRange { body, .. } | StmtKind::LoopWhile { body, .. } => collect_globals(body, out),
-            StmtKind::If { branches, otherwise } => {
-                for (_, b) in branches {
-                    collect_globals(b, out);
-                }
-                if let Some(b) = otherwise {
-                    collect_globals(b, out);
-                }
-            }
-            _ => {}
+    for_each_nested(stmts, &mut |s| {
+        if let StmtKind::Global(names) = &s.kind {
+            out.extend(names.iter().map(|(n, _)| n.clone()));
         }
-    }
+    });
 }
 
 fn unit_hint(name: &str) -> Option<String> {
