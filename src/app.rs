@@ -89,12 +89,14 @@ pub fn run(opts: &RunOptions, sink: Sink) -> Result<RunOutcome, RunError> {
         interp.host.script_dir = opts.script.parent().map(Path::to_path_buf).unwrap_or_default();
         interp.host.script_source = meta.script_source.clone();
         for (name, text) in &opts.params {
-            let value = interp.eval_text(text).map_err(|why| RunError::Param {
-                name: name.clone(),
-                text: text.clone(),
-                why,
-            })?;
-            interp.set_param(name, value);
+            match interp.eval_text(text) {
+                Ok(value) => interp.set_param(name, value),
+                Err(why) => {
+                    let e = RunError::Param { name: name.clone(), text: text.clone(), why };
+                    interp.host.flush(&format!("failed: {e}"))?;
+                    return Err(e);
+                }
+            }
         }
         match sink {
             Sink::Stdout => {}
