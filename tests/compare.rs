@@ -2,20 +2,16 @@
 //! mat effects are computed by hand from the synthetic runs below and the paper's values in
 //! tests/fixtures/compare_reference.csv (a subset of ../shared/reference/paper-values.csv).
 
+mod common;
+
 use impact::compare::{CompareError, CompareOptions, Compared, Entry, Report, Side, compare, csv_table, markdown};
 use impact::output::{ResultsFile, RunMeta};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::sync::Mutex;
 
 const FIXTURE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/compare_reference.csv");
 
-/// HDF5 files are opened without close-on-exec: the CLI test's child would inherit another
-/// test's open file and its lock, so the tests of this file run one at a time.
-fn serial() -> std::sync::MutexGuard<'static, ()> {
-    static LOCK: Mutex<()> = Mutex::new(());
-    LOCK.lock().unwrap_or_else(|e| e.into_inner())
-}
+use common::serial;
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("impact-compare-{}-{name}", std::process::id()));

@@ -8,12 +8,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-/// Serialises the tests: HDF5 opens files without close-on-exec, so the child process of one
-/// test could inherit another's open file and its lock.
-fn serial() -> std::sync::MutexGuard<'static, ()> {
-    static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
-    LOCK.lock().unwrap_or_else(|e| e.into_inner())
-}
+use common::serial;
 
 fn scratch(tag: &str, files: &[(&str, &str)]) -> PathBuf {
     let dir = common::scratch_dir("drops", tag);

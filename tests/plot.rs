@@ -1,6 +1,8 @@
 //! Tests of `impact plot` (figures of results files, overlaying runs) and of the drop progress
 //! display (silent when stderr is not a terminal).
 
+mod common;
+
 use impact::output::{ResultsFile, RunMeta};
 use impact::plot::{PlotError, PlotOptions, plot_files, read};
 use impact::probes::{DropProgress, ProgressTarget};
@@ -16,13 +18,7 @@ fn meta() -> RunMeta {
     }
 }
 
-/// Serialises the tests of this file: HDF5 opens files without close-on-exec, so a child process
-/// spawned by one test (the CLI, the progress child) would inherit another test's open file and
-/// its lock, and that test's next open would fail with "unable to lock file".
-fn serial() -> std::sync::MutexGuard<'static, ()> {
-    static LOCK: Mutex<()> = Mutex::new(());
-    LOCK.lock().unwrap_or_else(|e| e.into_inner())
-}
+use common::serial;
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("impact-plot-{}-{name}", std::process::id()));

@@ -6,6 +6,13 @@
 use impact::app::{self, Capture, RunOptions, Sink};
 use std::path::{Path, PathBuf};
 
+/// Serialises a test file's tests: HDF5 opens files without close-on-exec, so a child process
+/// spawned by one test (the CLI) would inherit another test's open file and its lock.
+pub fn serial() -> std::sync::MutexGuard<'static, ()> {
+    static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    LOCK.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 /// Datasets of a results file as bits, by name (bitwise comparisons of runs).
 pub type Bits = Vec<(String, Vec<u64>)>;
 
