@@ -233,7 +233,7 @@ pub fn answer(quantity: &str, unit: &str) -> Option<Result<Answer, String>> {
         if r.unit != unit {
             return Some(Err(format!("the reference is in `{unit}`, the rule gives `{}`", r.unit)));
         }
-        return Some(Ok(Answer { measure: r.measure.clone(), scale: r.scale, unit: None, note: r.note, rule: true }));
+        return Some(Ok(Answer { measure: r.measure.clone(), scale: r.scale, unit: None, note: r.note }));
     }
     let rest = quantity.strip_prefix("/drops/")?;
     let (dataset, how) = rest.split_once(' ')?;
@@ -252,7 +252,7 @@ pub fn answer(quantity: &str, unit: &str) -> Option<Result<Answer, String>> {
         Some(u) => u,
         None => return Some(Err(format!("`{unit}` is not a unit (mm, kN, J, -)"))),
     };
-    Some(Ok(Answer { measure, scale: 1.0 / dim.1, unit: Some(dim.0), note: "", rule: false }))
+    Some(Ok(Answer { measure, scale: 1.0 / dim.1, unit: Some(dim.0), note: "" }))
 }
 
 /// The dimension and SI factor of a reference unit; `-`, `1` and empty are dimensionless.
@@ -273,8 +273,6 @@ pub struct Answer {
     pub unit: Option<impact_lang::Dim>,
     /// What our value is, where it is not plainly the reference's quantity.
     pub note: &'static str,
-    /// Whether one of [`RULES`] answers it (its unit is then the rule's).
-    pub rule: bool,
 }
 
 /// Why a known quantity has no rule, if it is one of them.
