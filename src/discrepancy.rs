@@ -286,10 +286,11 @@ pub fn markdown(o: &Outcome) -> String {
             for b in before.compared() {
                 let Some(a) = after.compared().find(|a| a.row.line == b.row.line) else { continue };
                 let pair = before.runs.iter().all(Option::is_some);
-                for (side, i) in [("with the mat", 0), ("without the mat", 1)] {
+                for (which, side) in
+                    [(compare::Side::WithMat, "with the mat"), (compare::Side::WithoutMat, "without the mat")]
+                {
                     let side = if pair { side } else { "-" };
-                    let side_enum = if i == 0 { compare::Side::WithMat } else { compare::Side::WithoutMat };
-                    if let (Some(gb), Some(ga)) = (b.gap(side_enum), a.gap(side_enum)) {
+                    if let (Some(gb), Some(ga)) = (b.gap(which), a.gap(which)) {
                         let _ =
                             writeln!(s, "| {} | {side} | {:+.1}% | {:+.1}% |", b.row.quantity, 100.0 * gb, 100.0 * ga);
                     }
