@@ -1,11 +1,12 @@
 //! `impact discrepancy`: which candidate physical effect closes the gap between a model and a
 //! reference table (measured data, the paper's values). The model's scripts run as they are
 //! (the base), then once per candidate effect (a set of `param` values, `--set`); each run is
-//! compared with the reference (`impact compare`), the effect that shrinks the mean |gap| most
-//! is adopted, and the search goes on from there with the effects left (greedy), until none
-//! shrinks it further.
+//! compared with the reference (`impact compare`), the effect that shrinks the score most (the
+//! mean gap of the values and of the mat's effects, [`Judge`]) is adopted, and the search goes
+//! on from there with the effects left (greedy), until none shrinks it further.
 
 use crate::app::{self, RunError, RunOptions, Sink};
+pub use crate::compare::Judge;
 use crate::compare::{self, CompareError, CompareOptions, Report, Summary};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -60,6 +61,8 @@ pub struct DiscrepancyOptions {
     pub reference: PathBuf,
     /// Relative gap counted as agreement (0.25).
     pub tolerance: f64,
+    /// What a trial is judged by: the values, the mat's effects or both.
+    pub judge: Judge,
     /// Parameter values of every run (`--set`), before any effect's.
     pub base: Vec<(String, String)>,
     /// The candidate effects, in the order given.
@@ -106,7 +109,7 @@ impl Trial {
 #[derive(Debug, Clone)]
 pub struct Round {
     pub trials: Vec<Trial>,
-    /// The trial adopted (the lowest mean |gap|, if below the round's start), by index.
+    /// The trial adopted (the lowest score, if below the round's start), by index.
     pub adopted: Option<usize>,
 }
 
@@ -116,6 +119,7 @@ pub struct Outcome {
     pub base: Trial,
     pub rounds: Vec<Round>,
     pub tolerance: f64,
+    pub judge: Judge,
     /// The effects given, to name their parameter values.
     pub effects: Vec<Effect>,
 }
@@ -157,13 +161,15 @@ pub fn search(opts: &DiscrepancyOptions, log: &mut dyn FnMut(&str)) -> Result<Ou
                 trial(opts, &chain, log)
             })
             .collect();
-        // Only a trial that compares as many values as the base can be judged against it.
+        // Only a trial that compares as many values and effects as the base can be judged
+        // against it.
+        let comparable = |s: &Summary| s.values == start.values && s.effect_gaps == start.effect_gaps;
         let best = trials
             .iter()
             .enumerate()
-            .filter_map(|(k, t)| t.summary().filter(|s| s.values == start.values).map(|s| (k, s.mean_gap)))
+            .filter_map(|(k, t)| t.summary().filter(comparable).map(|s| (k, s.score(opts.judge))))
             .min_by(|a, b| a.1.total_cmp(&b.1));
-        let pick = best.filter(|(_, gap)| *gap < current.mean_gap).map(|(k, _)| k);
+        let pick = best.filter(|(_, score)| *score < current.score(opts.judge)).map(|(k, _)| k);
         if let Some(k) = pick {
             adopted.push(left[k]);
             current = trials[k].summary().unwrap_or(current);
@@ -173,7 +179,7 @@ pub fn search(opts: &DiscrepancyOptions, log: &mut dyn FnMut(&str)) -> Result<Ou
             break;
         }
     }
-    Ok(Outcome { base, rounds, tolerance: opts.tolerance, effects: opts.effects.clone() })
+    Ok(Outcome { base, rounds, tolerance: opts.tolerance, judge: opts.judge, effects: opts.effects.clone() })
 }
 
 /// Runs the model with the effects `chain` (indices into `opts.effects`) and compares it.
@@ -216,20 +222,35 @@ fn trial(opts: &DiscrepancyOptions, chain: &[usize], log: &mut dyn FnMut(&str)) 
 }
 
 /// The search as Markdown: the base, each round's trials, the effects adopted and the gap per
-/// quantity at the start and at the end.
+/// quantity (and per mat effect) at the start and at the end.
 pub fn markdown(o: &Outcome) -> String {
     let pct = |f: f64| format!("{:.1}%", 100.0 * f);
     let tol = format!("{}%", (1e4 * o.tolerance).round() / 100.0);
+    let judged = match o.judge {
+        Judge::Values => "the mean |gap| of the values",
+        Judge::Effects => "the mean |gap| of the mat's effects",
+        Judge::All => "the mean |gap| of the values and the mat's effects",
+    };
     let line = |t: &Trial| match t.summary() {
-        Some(s) => format!("{} of {} values within {tol}, mean |gap| {}", s.values_within, s.values, pct(s.mean_gap)),
+        Some(m) => format!(
+            "{} of {} values within {tol}, mean |gap| {}; the mat's effect: {} of {} with the reference's sign, mean |gap| {}; score {}",
+            m.values_within,
+            m.values,
+            pct(m.mean_gap),
+            m.effects_signed,
+            m.effects,
+            pct(m.mean_effect_gap),
+            pct(m.score(o.judge))
+        ),
         None => "failed".to_string(),
     };
-    let mut s = format!("Base model: {}\n", line(&o.base));
-    let mut start = o.base.summary().map(|m| m.mean_gap).unwrap_or(f64::NAN);
+    let score = |t: &Trial| t.summary().map(|m| m.score(o.judge));
+    let mut s = format!("Judged by {judged} (the score).\n\nBase model: {}\n", line(&o.base));
+    let mut start = score(&o.base).unwrap_or(f64::NAN);
     for (n, round) in o.rounds.iter().enumerate() {
         let _ = write!(
             s,
-            "\nRound {}: each effect left, on top of those adopted\n\n| effect | parameters | values within {tol} | mean abs. gap | change |\n|---|---|---|---|---|\n",
+            "\nRound {}: each effect left, on top of those adopted\n\n| effect | parameters | values within {tol} | mean abs. gap | mat's effects: sign right | mean abs. gap | score | change |\n|---|---|---|---|---|---|---|---|\n",
             n + 1
         );
         for (k, t) in round.trials.iter().enumerate() {
@@ -240,63 +261,90 @@ pub fn markdown(o: &Outcome) -> String {
                 (Ok(_), Some(m)) => {
                     let _ = writeln!(
                         s,
-                        "| {name}{mark} | {sets} | {} of {} | {} | {:+.1} points |",
+                        "| {name}{mark} | {sets} | {} of {} | {} | {} of {} | {} | {} | {:+.1} points |",
                         m.values_within,
                         m.values,
                         pct(m.mean_gap),
-                        100.0 * (m.mean_gap - start)
+                        m.effects_signed,
+                        m.effects,
+                        pct(m.mean_effect_gap),
+                        pct(m.score(o.judge)),
+                        100.0 * (m.score(o.judge) - start)
                     );
                 }
                 (Err(why), _) => {
                     let first = why.lines().find(|l| !l.trim().is_empty()).unwrap_or("");
-                    let _ = writeln!(s, "| {name} | {sets} | run failed: {} | - | - |", first.replace('|', "/"));
+                    let _ = writeln!(
+                        s,
+                        "| {name} | {sets} | run failed: {} | - | - | - | - | - |",
+                        first.replace('|', "/")
+                    );
                 }
                 _ => {}
             }
         }
         match round.adopted {
             Some(k) => {
-                let m = round.trials[k].summary().map(|m| m.mean_gap).unwrap_or(start);
+                let m = score(&round.trials[k]).unwrap_or(start);
                 let name = round.trials[k].effects.last().cloned().unwrap_or_default();
-                let _ = writeln!(s, "\nAdopted: {name} (mean |gap| {} -> {}).", pct(start), pct(m));
+                let _ = writeln!(s, "\nAdopted: {name} (score {} -> {}).", pct(start), pct(m));
                 start = m;
             }
-            None => s.push_str("\nNo effect left shrinks the gap: the search stops.\n"),
+            None => s.push_str("\nNo effect left shrinks the score: the search stops.\n"),
         }
     }
     let last = o.last();
     if last.effects.is_empty() {
         s.push_str("\nNo candidate effect closes any of the gap.\n");
-    } else {
-        let sets: Vec<String> = last
-            .effects
-            .iter()
-            .filter_map(|n| o.effects.iter().find(|e| &e.name == n))
-            .flat_map(|e| e.sets.iter().map(|(k, v)| format!("--set {k}=\"{v}\"")))
-            .collect();
-        let _ = writeln!(
-            s,
-            "\nMissing effects, in the order they close the gap: {}.\nThe model with them: {}\n{}",
-            last.effects.join(", "),
-            sets.join(" "),
-            line(last)
-        );
-        if let (Ok(before), Ok(after)) = (&o.base.result, &last.result) {
-            s.push_str("\n| quantity | side | gap, base | gap, with the effects |\n|---|---|---|---|\n");
-            for b in before.compared() {
-                let Some(a) = after.compared().find(|a| a.row.line == b.row.line) else { continue };
-                let pair = before.runs.iter().all(Option::is_some);
-                for (which, side) in
-                    [(compare::Side::WithMat, "with the mat"), (compare::Side::WithoutMat, "without the mat")]
-                {
-                    let side = if pair { side } else { "-" };
-                    if let (Some(gb), Some(ga)) = (b.gap(which), a.gap(which)) {
-                        let _ =
-                            writeln!(s, "| {} | {side} | {:+.1}% | {:+.1}% |", b.row.quantity, 100.0 * gb, 100.0 * ga);
-                    }
-                }
+        return s;
+    }
+    let sets: Vec<String> = last
+        .effects
+        .iter()
+        .filter_map(|n| o.effects.iter().find(|e| &e.name == n))
+        .flat_map(|e| e.sets.iter().map(|(k, v)| format!("--set {k}=\"{v}\"")))
+        .collect();
+    let _ = writeln!(
+        s,
+        "\nMissing effects, in the order they close the gap: {}.\nThe model with them: {}\n{}",
+        last.effects.join(", "),
+        sets.join(" "),
+        line(last)
+    );
+    if let (Ok(before), Ok(after)) = (&o.base.result, &last.result) {
+        s.push_str(&gap_table(before, after));
+    }
+    s
+}
+
+/// Each quantity's gap, and each mat effect, in the base and with the effects adopted.
+fn gap_table(before: &Report, after: &Report) -> String {
+    let mut s = String::from("\n| quantity | side | gap, base | gap, with the effects |\n|---|---|---|---|\n");
+    let pair = before.runs.iter().all(Option::is_some);
+    let mut effects = String::new();
+    for b in before.compared() {
+        let Some(a) = after.compared().find(|a| a.row.line == b.row.line) else { continue };
+        for (which, side) in [(compare::Side::WithMat, "with the mat"), (compare::Side::WithoutMat, "without the mat")]
+        {
+            let side = if pair { side } else { "-" };
+            if let (Some(gb), Some(ga)) = (b.gap(which), a.gap(which)) {
+                let _ = writeln!(s, "| {} | {side} | {:+.1}% | {:+.1}% |", b.row.quantity, 100.0 * gb, 100.0 * ga);
             }
         }
+        if let (Some((p, eb)), Some((_, ea))) = (b.mat_effect(), a.mat_effect()) {
+            let _ = writeln!(
+                effects,
+                "| {} | {:+.1}% | {:+.1}% | {:+.1}% |",
+                b.row.quantity,
+                100.0 * p,
+                100.0 * eb,
+                100.0 * ea
+            );
+        }
+    }
+    if !effects.is_empty() {
+        s.push_str("\n| the mat's effect on | reference | base | with the effects |\n|---|---|---|---|\n");
+        s.push_str(&effects);
     }
     s
 }

@@ -100,6 +100,10 @@ enum Command {
         /// Largest gap, in percent of the reference, that counts as agreement.
         #[arg(long, default_value_t = 25.0, value_name = "PERCENT")]
         tolerance: f64,
+        /// What a trial is judged by: the mean gap of the values, of the mat's effects, or of
+        /// both together.
+        #[arg(long, value_enum, default_value_t = JudgeArg::All)]
+        judge: JudgeArg,
     },
     /// Benchmarks.
     Bench {
@@ -128,6 +132,13 @@ enum Bench {
 enum Format {
     Markdown,
     Csv,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum JudgeArg {
+    Values,
+    Effects,
+    All,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -225,8 +236,14 @@ fn main() -> ExitCode {
             output,
             threads,
             tolerance,
+            judge,
         } => {
-            use impact::discrepancy::{DiscrepancyOptions, Effect, markdown, search};
+            use impact::discrepancy::{DiscrepancyOptions, Effect, Judge, markdown, search};
+            let judge = match judge {
+                JudgeArg::Values => Judge::Values,
+                JudgeArg::Effects => Judge::Effects,
+                JudgeArg::All => Judge::All,
+            };
             let effects = match effects.iter().map(|e| Effect::parse(e)).collect::<Result<Vec<_>, _>>() {
                 Ok(e) => e,
                 Err(why) => {
@@ -239,6 +256,7 @@ fn main() -> ExitCode {
                 without_mat,
                 reference,
                 tolerance: tolerance / 100.0,
+                judge,
                 base: params,
                 effects,
                 rounds,

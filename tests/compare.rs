@@ -4,7 +4,9 @@
 
 mod common;
 
-use impact::compare::{CompareError, CompareOptions, Compared, Entry, Report, Side, compare, csv_table, markdown};
+use impact::compare::{
+    CompareError, CompareOptions, Compared, Entry, Judge, Report, Side, compare, csv_table, markdown,
+};
 use impact::output::{ResultsFile, RunMeta};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -143,6 +145,27 @@ fn gaps_and_mat_effects_are_the_hand_computed_ones() {
         11.0 / 139.0,
     ];
     assert!(close(m.mean_gap, gaps.iter().sum::<f64>() / 12.0), "{}", m.mean_gap);
+
+    // The effects' relative gaps |ours - paper| / |paper|, from the values above: S_v, L_d, P1,
+    // F_max, E_d; the score of both is the mean over the 12 values and the 5 effects.
+    let effect = |w: f64, wo: f64| (w - wo) / wo;
+    let effect_gap = |(pw, pwo): (f64, f64), (ow, owo): (f64, f64)| {
+        let p = effect(pw, pwo);
+        (effect(ow, owo) - p).abs() / p.abs()
+    };
+    let effect_gaps = [
+        effect_gap((65.18, 74.23), (50.0, 60.0)),
+        effect_gap((30.6, 40.8), (20.0, 25.0)),
+        effect_gap((158.0, 247.0), (158.0, 178.0)),
+        effect_gap((675.0, 781.0), (700.0, 1000.0)),
+        effect_gap((425.0, 139.0), (450.0, 150.0)),
+    ];
+    assert_eq!(m.effect_gaps, 5);
+    let mean_effect = effect_gaps.iter().sum::<f64>() / 5.0;
+    assert!(close(m.mean_effect_gap, mean_effect), "{}", m.mean_effect_gap);
+    let all = (gaps.iter().sum::<f64>() + effect_gaps.iter().sum::<f64>()) / 17.0;
+    assert!(close(m.score(Judge::All), all) && m.score(Judge::Values) == m.mean_gap);
+    assert!(m.score(Judge::Effects) == m.mean_effect_gap);
 }
 
 #[test]

@@ -192,7 +192,7 @@ pub struct Report {
     pub entries: Vec<Entry>,
 }
 
-/// The counts a report ends with; the discrepancy workflow watches `mean_gap` shrink.
+/// The counts a report ends with; the discrepancy workflow watches their [`Summary::score`] shrink.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Summary {
     /// Values (one side of one row) with a reference and ours.
@@ -207,6 +207,37 @@ pub struct Summary {
     pub effects_within: usize,
     /// Mean of |gap| over the values.
     pub mean_gap: f64,
+    /// Mat effects whose reference is not 0, which have a relative gap.
+    pub effect_gaps: usize,
+    /// Mean over them of |ours - reference| / |reference| (a wrong sign is a gap of over 100%).
+    pub mean_effect_gap: f64,
+}
+
+/// What a discrepancy search judges a model by (`impact discrepancy --judge`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Judge {
+    /// The values' gaps alone.
+    Values,
+    /// The mat's effects' gaps alone.
+    Effects,
+    /// Both, each value and each effect one term of one mean.
+    #[default]
+    All,
+}
+
+impl Summary {
+    /// The mean gap `judge` names (lower is closer to the reference): with [`Judge::All`], a
+    /// model that moves the values toward the reference but keeps the mat's effect wrong does
+    /// not beat one that gets the effect right.
+    pub fn score(&self, judge: Judge) -> f64 {
+        let (v, e) = (self.values as f64, self.effect_gaps as f64);
+        match judge {
+            Judge::Values => self.mean_gap,
+            Judge::Effects => self.mean_effect_gap,
+            Judge::All if v + e > 0.0 => (self.mean_gap * v + self.mean_effect_gap * e) / (v + e),
+            Judge::All => 0.0,
+        }
+    }
 }
 
 impl Report {
@@ -221,13 +252,18 @@ impl Report {
         let tol = self.tolerance;
         let gaps: Vec<f64> = self.compared().flat_map(|c| Side::BOTH.map(|s| c.gap(s))).flatten().collect();
         let effects: Vec<(f64, f64)> = self.compared().filter_map(Compared::mat_effect).collect();
+        let effect_gaps: Vec<f64> =
+            effects.iter().filter(|(p, _)| *p != 0.0).map(|(p, o)| (o - p).abs() / p.abs()).collect();
+        let mean = |g: &[f64]| if g.is_empty() { 0.0 } else { g.iter().map(|x| x.abs()).sum::<f64>() / g.len() as f64 };
         Summary {
             values: gaps.len(),
             values_within: gaps.iter().filter(|g| g.abs() <= tol).count(),
             effects: effects.len(),
             effects_signed: effects.iter().filter(|(p, o)| p.signum() == o.signum() && *o != 0.0).count(),
             effects_within: effects.iter().filter(|(p, o)| (o - p).abs() <= tol * p.abs()).count(),
-            mean_gap: if gaps.is_empty() { 0.0 } else { gaps.iter().map(|g| g.abs()).sum::<f64>() / gaps.len() as f64 },
+            mean_gap: mean(&gaps),
+            effect_gaps: effect_gaps.len(),
+            mean_effect_gap: mean(&effect_gaps),
         }
     }
 }

@@ -86,7 +86,7 @@ pub fn markdown(report: &Report) -> String {
     let m = report.summary();
     let _ = write!(
         s,
-        "\n{} of {} values within {tol_pct}% of the reference (mean |gap| {}); the mat's effect: {} of {} with the reference's sign, {} of {} within {tol_pct}% of it.\n",
+        "\n{} of {} values within {tol_pct}% of the reference (mean |gap| {}); the mat's effect: {} of {} with the reference's sign, {} of {} within {tol_pct}% of it{}.\n",
         m.values_within,
         m.values,
         percent(m.mean_gap).trim_start_matches('+'),
@@ -94,6 +94,11 @@ pub fn markdown(report: &Report) -> String {
         m.effects,
         m.effects_within,
         m.effects,
+        if m.effect_gaps > 0 {
+            format!(" (mean |gap| {})", percent(m.mean_effect_gap).trim_start_matches('+'))
+        } else {
+            String::new()
+        },
     );
     let partial: Vec<String> = report
         .compared()
