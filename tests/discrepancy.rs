@@ -28,6 +28,24 @@ fn peak(m: f64, face_kn: f64) -> f64 {
     m * G + ((m * G).powi(2) + k * m * v2).sqrt()
 }
 
+/// The search of the tests: the scripts `[with, without]` in `dir` ("" for none), its
+/// measured.csv, the effects, 3 rounds at one thread, judged by values and effects.
+fn options(dir: &std::path::Path, scripts: [&str; 2], effects: [&str; 2]) -> DiscrepancyOptions {
+    let script = |name: &str| (!name.is_empty()).then(|| dir.join(name));
+    DiscrepancyOptions {
+        with_mat: script(scripts[0]),
+        without_mat: script(scripts[1]),
+        reference: dir.join("measured.csv"),
+        tolerance: 0.25,
+        judge: Judge::All,
+        base: Vec::new(),
+        effects: effects.iter().map(|e| Effect::parse(e).unwrap()).collect(),
+        rounds: 3,
+        out_dir: dir.join("runs"),
+        threads: Some(1),
+    }
+}
+
 #[test]
 fn the_search_names_the_planted_effect_and_the_gap_shrinks() {
     let dir = std::env::temp_dir().join(format!("impact-discrepancy-{}", std::process::id()));
@@ -44,21 +62,7 @@ fn the_search_names_the_planted_effect_and_the_gap_shrinks() {
         measured / 1e3
     );
     std::fs::write(dir.join("measured.csv"), csv).unwrap();
-    let opts = DiscrepancyOptions {
-        with_mat: Some(dir.join("model.impact")),
-        without_mat: None,
-        reference: dir.join("measured.csv"),
-        tolerance: 0.25,
-        judge: Judge::All,
-        base: Vec::new(),
-        effects: vec![
-            Effect::parse("heavier hammer: hammer_kg=2 kg").unwrap(),
-            Effect::parse("stiffer face: face_kn=2e4 N/m").unwrap(),
-        ],
-        rounds: 3,
-        out_dir: dir.join("runs"),
-        threads: Some(1),
-    };
+    let opts = options(&dir, ["model.impact", ""], ["heavier hammer: hammer_kg=2 kg", "stiffer face: face_kn=2e4 N/m"]);
     let outcome = search(&opts, &mut |_| {}).unwrap();
     let gap = |f: f64| (f - measured).abs() / measured;
 
@@ -111,21 +115,8 @@ fn the_search_judges_the_mat_effect_too() {
         "quantity,condition,with_mat,without_mat,unit\n/drops/peak_impact_force at drop 1,,{with},{without},N\n"
     );
     std::fs::write(dir.join("measured.csv"), csv).unwrap();
-    let opts = DiscrepancyOptions {
-        with_mat: Some(dir.join("with.impact")),
-        without_mat: Some(dir.join("without.impact")),
-        reference: dir.join("measured.csv"),
-        tolerance: 0.25,
-        judge: Judge::All,
-        base: Vec::new(),
-        effects: vec![
-            Effect::parse("heavier hammer: hammer_kg=2 kg").unwrap(),
-            Effect::parse("softening mat: face_kn=3e4 N/m; mat_factor=0.5").unwrap(),
-        ],
-        rounds: 3,
-        out_dir: dir.join("runs"),
-        threads: Some(1),
-    };
+    let effects = ["heavier hammer: hammer_kg=2 kg", "softening mat: face_kn=3e4 N/m; mat_factor=0.5"];
+    let opts = options(&dir, ["with.impact", "without.impact"], effects);
     let outcome = search(&opts, &mut |_| {}).unwrap();
     let gap = |ours: f64, reference: f64| (ours - reference).abs() / reference;
     let effect = |w: f64, wo: f64| (w - wo) / wo;
