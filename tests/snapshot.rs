@@ -109,16 +109,7 @@ snapshot
     assert_eq!(times.len(), 4, "two snapshots in two collections");
     assert!(times[1] > times[0] && times[0] > 0.0, "{times:?}");
     let f = hdf5::File::open(&h5).unwrap();
-    let mut items = 0;
-    for e in elements.iter().filter(|e| e.name == "DataItem") {
-        assert_eq!(attr(e, "Format"), "HDF");
-        let (file, path) = e.text.split_once(':').expect("file:/path");
-        assert_eq!(file, "bed.h5", "relative to the sidecar");
-        let ds = f.dataset(path).unwrap_or_else(|err| panic!("{path}: {err}"));
-        let dims: Vec<usize> = attr(e, "Dimensions").split_whitespace().map(|d| d.parse().unwrap()).collect();
-        assert_eq!(ds.shape(), dims, "{path}");
-        items += 1;
-    }
+    let items = check_items(&elements, &f, "bed.h5");
     assert_eq!(items, 2 * (3 + 3), "positions, radii, velocities; pairs, positions, forces");
     // The snapshot's own content: 40 spheres, a contact network whose pairs index them.
     let pos = f.dataset("snapshots/2/positions").unwrap();
@@ -129,6 +120,126 @@ snapshot
     let t: Vec<f64> = f.dataset("snapshots/2/time").unwrap().read_raw().unwrap();
     assert!((t[0] - times[1]).abs() <= 1e-12 * t[0]);
     check_units(&f, Path::new("snapshots/1"));
+}
+
+/// Every `DataItem` of the sidecar names a dataset of `h5` (relative to the sidecar) of its
+/// `Dimensions`; returns how many there are.
+fn check_items(elements: &[Element], f: &hdf5::File, h5: &str) -> usize {
+    let mut items = 0;
+    for e in elements.iter().filter(|e| e.name == "DataItem") {
+        assert_eq!(attr(e, "Format"), "HDF");
+        let (file, path) = e.text.split_once(':').expect("file:/path");
+        assert_eq!(file, h5, "relative to the sidecar");
+        let ds = f.dataset(path).unwrap_or_else(|err| panic!("{path}: {err}"));
+        let dims: Vec<usize> = attr(e, "Dimensions").split_whitespace().map(|d| d.parse().unwrap()).collect();
+        assert_eq!(ds.shape(), dims, "{path}");
+        items += 1;
+    }
+    items
+}
+
+/// A model with zones and a broken bond: the oedometer of examples/continuum/oedometer.impact
+/// (a laterally held column of 10 zones under 100 kPa on top) and, away from it, two bonded
+/// spheres thrown apart. Reference: linear elasticity under uniaxial strain, szz = -p and
+/// sxx = syy = nu / (1 - nu) szz in every zone, no shear; the bond breaks at once and, the two
+/// spheres moving apart symmetrically, its point stays midway between them, at x = 105 mm.
+#[test]
+fn snapshots_hold_zone_stresses_and_broken_bonds() {
+    let dir = std::env::temp_dir().join(format!("impact-snapshot-zones-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let script = "zone material mat elastic density 950 kg/m^3 young 15.68 MPa poisson 0.44 local_damping 0.8
+zone box from (0 m, 0 m, 0 m) to (10 mm, 10 mm, 10 mm) size (1, 1, 10) material mat name mat
+zone support bottom fixed
+zone support xmin roller_x
+zone support xmax roller_x
+zone support ymin roller_y
+zone support ymax roller_y
+zone pressure top 100 kPa
+material glass density 2500 kg/m^3 kn 1e6 N/m ks 1e6 N/m friction 0.5
+ball create position (100 mm, 0 m, 0 m) radius 5 mm material glass velocity (-1, 0, 0) m/s
+ball create position (110 mm, 0 m, 0 m) radius 5 mm material glass velocity (1, 0, 0) m/s
+bond property weak kn 1e9 kPa/m ks 1e9 kPa/m tensile 1 kPa cohesion 1 kPa multiplier 0.5
+bond group from 1 to 2 bond weak
+timestep auto safety 0.5
+cycle 2000
+snapshot
+";
+    std::fs::write(dir.join("main.impact"), script).unwrap();
+    let h5 = dir.join("zones.h5");
+    let opts = RunOptions {
+        script: dir.join("main.impact"),
+        output: Some(h5.clone()),
+        threads: Some(1),
+        seed: None,
+        command_line: String::new(),
+        params: Vec::new(),
+    };
+    if let Err(e) = app::run(&opts, Sink::Capture(Capture::default())) {
+        panic!("{e}");
+    }
+    let f = hdf5::File::open(&h5).unwrap();
+    let read = |name: &str| -> Vec<f64> { f.dataset(&format!("snapshots/1/{name}")).unwrap().read_raw().unwrap() };
+
+    // Zones: 10 hexahedra on 2 x 2 x 11 gridpoints, one layer.
+    let hex: Vec<u32> = f.dataset("snapshots/1/zones/hexahedra").unwrap().read_raw().unwrap();
+    assert_eq!(hex.len(), 10 * 8);
+    assert!(hex.iter().all(|&n| n < 44));
+    assert_eq!(read("zones/nodes").len(), 44 * 3);
+    let layers: hdf5::types::VarLenUnicode =
+        f.group("snapshots/1/zones").unwrap().attr("layers").unwrap().read_scalar().unwrap();
+    assert_eq!(layers.as_str(), "mat");
+    let layer: Vec<u32> = f.dataset("snapshots/1/zones/layer").unwrap().read_raw().unwrap();
+    assert_eq!(layer, vec![0; 10]);
+    let (p, nu) = (100e3, 0.44);
+    let lateral = -p * nu / (1.0 - nu);
+    let stress = read("zones/stress");
+    let szz = read("zones/szz");
+    for (z, t) in stress.chunks(9).enumerate() {
+        assert!((t[8] + p).abs() < 0.01 * p, "zone {z}: szz {}", t[8]);
+        assert_eq!(t[8], szz[z]);
+        assert!((t[0] - lateral).abs() < 0.01 * p && (t[4] - lateral).abs() < 0.01 * p, "zone {z}: {t:?}");
+        for (a, b) in [(1, 3), (2, 6), (5, 7)] {
+            assert_eq!(t[a], t[b], "zone {z}: symmetric");
+            assert!(t[a].abs() < 1e-3 * p, "zone {z}: shear {}", t[a]);
+        }
+    }
+
+    // The broken bond, where it is now.
+    let broken = read("broken_bonds");
+    assert_eq!(broken.len(), 3, "one broken bond");
+    assert!((broken[0] - 0.105).abs() < 1e-9 && broken[1].abs() < 1e-12 && broken[2].abs() < 1e-12, "{broken:?}");
+    let moved = read("positions");
+    assert!(moved[3] - moved[0] > 0.05, "the spheres flew apart: {moved:?}");
+
+    // The sidecar's third collection shows the zones.
+    let text = std::fs::read_to_string(dir.join("zones.xdmf")).unwrap();
+    let elements = parse_xml(&text).unwrap_or_else(|e| panic!("not well-formed: {e}\n{text}"));
+    let grids: Vec<&str> = elements.iter().filter(|e| e.name == "Grid").map(|e| attr(e, "Name")).collect();
+    assert_eq!(grids, ["particles", "particles_1", "contacts", "contacts_1", "zones", "zones_1"]);
+    let topology =
+        elements.iter().filter(|e| e.name == "Topology").map(|e| attr(e, "TopologyType")).collect::<Vec<_>>();
+    assert_eq!(topology, ["Polyvertex", "Polyline", "Hexahedron"]);
+    assert_eq!(
+        check_items(&elements, &f, "zones.h5"),
+        3 + 3 + 5,
+        "particles; contacts; hexahedra, nodes, stress, szz, layer"
+    );
+    check_units(&f, Path::new("snapshots/1"));
+    for name in ["zones/nodes", "zones/stress", "zones/szz", "zones/hexahedra", "zones/layer"] {
+        let ds = f.dataset(&format!("snapshots/1/{name}")).unwrap();
+        let u: hdf5::types::VarLenUnicode = ds.attr("units").unwrap().read_scalar().unwrap();
+        assert_eq!(
+            u.as_str(),
+            if name.ends_with("stress") || name.ends_with("szz") {
+                "Pa"
+            } else if name.ends_with("nodes") {
+                "m"
+            } else {
+                "1"
+            }
+        );
+    }
 }
 
 fn check_units(f: &hdf5::File, group: &Path) {

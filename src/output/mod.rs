@@ -177,7 +177,7 @@ fn str_attr(file: &hdf5::File, name: &str) -> Option<String> {
     a.read_scalar::<VarLenUnicode>().ok().map(|s| s.as_str().to_string())
 }
 
-fn write_str_attr(loc: &hdf5::Location, name: &str, value: &str) -> hdf5::Result<()> {
+pub(crate) fn write_str_attr(loc: &hdf5::Location, name: &str, value: &str) -> hdf5::Result<()> {
     let value: VarLenUnicode = value.parse().map_err(|e| hdf5::Error::from(format!("attribute {name}: {e}")))?;
     let attr = match loc.attr(name) {
         Ok(a) => a,

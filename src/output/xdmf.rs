@@ -1,6 +1,7 @@
 //! The XDMF sidecar of a results file (`RESULTS.xdmf` beside `RESULTS.h5`): light XML that
 //! points at the snapshot datasets so ParaView (XDMF3 reader) opens them as a time series of
-//! particles (radius, velocity) and contact lines (force).
+//! particles (radius, velocity), contact lines (force) and, in a model with zones, the zones'
+//! hexahedra (stress, vertical stress, layer).
 
 use super::snapshot::{SnapshotInfo, group, names};
 use std::fmt::Write;
@@ -25,7 +26,15 @@ pub fn render(h5_name: &str, snapshots: &[SnapshotInfo]) -> String {
     for s in snapshots {
         contacts(&mut x, h5_name, s);
     }
-    x.push_str("    </Grid>\n  </Domain>\n</Xdmf>\n");
+    x.push_str("    </Grid>\n");
+    if snapshots.iter().any(|s| s.zones.1 > 0) {
+        x.push_str("    <Grid Name=\"zones\" GridType=\"Collection\" CollectionType=\"Temporal\">\n");
+        for s in snapshots.iter().filter(|s| s.zones.1 > 0) {
+            zones(&mut x, h5_name, s);
+        }
+        x.push_str("    </Grid>\n");
+    }
+    x.push_str("  </Domain>\n</Xdmf>\n");
     x
 }
 
@@ -64,6 +73,26 @@ fn contacts(x: &mut String, h5: &str, s: &SnapshotInfo) {
     x.push_str("        </Geometry>\n");
     x.push_str("        <Attribute Name=\"force\" AttributeType=\"Vector\" Center=\"Cell\">\n");
     item(x, &format!("{m} 3"), "Float", 8, &format!("{h5}:/{g}/{}", names::CONTACT_FORCES));
+    x.push_str("        </Attribute>\n      </Grid>\n");
+}
+
+fn zones(x: &mut String, h5: &str, s: &SnapshotInfo) {
+    let (g, (nodes, zones)) = (group(s.index), s.zones);
+    let _ = writeln!(x, "      <Grid Name=\"zones_{}\" GridType=\"Uniform\">", s.index);
+    let _ = writeln!(x, "        <Time Value=\"{:e}\"/>", s.time);
+    let _ = writeln!(x, "        <Topology TopologyType=\"Hexahedron\" NumberOfElements=\"{zones}\">");
+    item(x, &format!("{zones} 8"), "UInt", 4, &format!("{h5}:/{g}/{}", names::ZONE_HEXAHEDRA));
+    x.push_str("        </Topology>\n        <Geometry GeometryType=\"XYZ\">\n");
+    item(x, &format!("{nodes} 3"), "Float", 8, &format!("{h5}:/{g}/{}", names::ZONE_NODES));
+    x.push_str("        </Geometry>\n");
+    x.push_str("        <Attribute Name=\"stress\" AttributeType=\"Tensor\" Center=\"Cell\">\n");
+    item(x, &format!("{zones} 9"), "Float", 8, &format!("{h5}:/{g}/{}", names::ZONE_STRESS));
+    x.push_str("        </Attribute>\n");
+    x.push_str("        <Attribute Name=\"szz\" AttributeType=\"Scalar\" Center=\"Cell\">\n");
+    item(x, &zones.to_string(), "Float", 8, &format!("{h5}:/{g}/{}", names::ZONE_SZZ));
+    x.push_str("        </Attribute>\n");
+    x.push_str("        <Attribute Name=\"layer\" AttributeType=\"Scalar\" Center=\"Cell\">\n");
+    item(x, &zones.to_string(), "UInt", 4, &format!("{h5}:/{g}/{}", names::ZONE_LAYER));
     x.push_str("        </Attribute>\n      </Grid>\n");
 }
 
