@@ -73,6 +73,8 @@ pub struct Session {
     pub drops: crate::probes::drops::DropSeries,
     /// User probes evaluated at the end of every drop (`drop probe`).
     pub drop_probes: Vec<crate::probes::drops::DropProbe>,
+    /// The zone layers' stress through the drop being run.
+    pub layer_samples: crate::probes::drops::LayerSamples,
     /// Snapshots written so far (`snapshot`), for the XDMF sidecar.
     pub snapshots: Vec<crate::output::snapshot::SnapshotInfo>,
     /// Progress line of a run of drops (drawn only on a terminal).
@@ -108,6 +110,7 @@ impl Session {
             sample: None,
             drops: Default::default(),
             drop_probes: Vec::new(),
+            layer_samples: Default::default(),
             snapshots: Vec::new(),
             progress: None,
             last_flush: std::time::Instant::now(),

@@ -138,6 +138,18 @@ pub struct ZoneBody {
 }
 
 impl ZoneBody {
+    /// The volume-mean vertical stress szz of the zones `zones` (a layer's), tension positive
+    /// [Pa]; 0 for no zones.
+    pub fn mean_szz(&self, zones: &[usize]) -> Result<f64, ContinuumError> {
+        let (mut sv, mut v) = (0.0, 0.0);
+        for &z in zones {
+            let vol = self.model.zone_volume(z)?;
+            sv += self.model.zone_stress(z)?.0[2] * vol;
+            v += vol;
+        }
+        Ok(if v > 0.0 { sv / v } else { 0.0 })
+    }
+
     /// A body around a freshly built model (no supports, no pressures).
     pub fn new(model: ContinuumModel, layer_zones: BTreeMap<String, Vec<usize>>, gravity: [f64; 3]) -> Self {
         let constraints = vec![([false; 3], Vec3::zeros()); model.node_count()];

@@ -138,6 +138,58 @@ fn settlement_of_plate_on_a_linear_floor() {
     assert!(d < 2.0, "the drop must end on the settle test, not at max_time ({d} s)");
 }
 
+/// The zone layers' vertical stress through a drop: a 10 kg plate (one sphere) and a 10 kg
+/// hammer on a coupled elastic pad (0.4 m square, 50 mm, 4 x 4 x 2 zones, held below and at its
+/// sides). Reference: statics of the pad at rest (the mean stress theorem: the volume-mean szz
+/// of a body in equilibrium is minus the vertical load on its top over the area, plus half its
+/// own weight), -(m_hammer + m_plate + m_sample) g / A - rho g H / 2, against the history's
+/// last sample, within 2%; the drop's `/drops/layer_stress/pad` is the history's largest
+/// compression, above the static one (the impact).
+#[test]
+fn layer_stress_of_a_pad_under_the_plate() {
+    let _s = serial();
+    let main = "gravity (0, 0, -9.81) m/s^2
+zone material soft elastic density 100 kg/m^3 young 10 MPa poisson 0.3 local_damping 0.7
+zone box from (-0.2 m, -0.2 m, -50 mm) to (0.2 m, 0.2 m, 0 m) size (4, 4, 2) material soft name pad
+zone support bottom fixed
+zone support xmin roller_x
+zone support xmax roller_x
+zone support ymin roller_y
+zone support ymax roller_y
+material stiff density 19099 kg/m^3 kn 1e7 N/m ks 1e7 N/m friction 0.5 damping 0.7
+material face density 1000 kg/m^3 kn 1e6 N/m ks 1e6 N/m friction 0.5
+material sample density 2500 kg/m^3 kn 1e6 N/m ks 1e6 N/m friction 0.5 damping 0.7
+zone couple face top material stiff name pad_top
+ball create position (0.15, 0, 0.01) m radius 10 mm material sample
+clump create centres [(0, 0, 0) m] radii [50 mm] position (0 m, 0 m, 50 mm) material stiff name plate
+timestep auto safety 0.2
+solve ratio 1e-5 max_steps 200000
+top = z(body.pos(\"plate\")) + 50 mm
+body create hammer mass 10 kg inertia (1, 1, 1) kg*m^2 position (0 m, 0 m, top) mesh \"face.obj\" material face vertical_only damping 0.7
+drop hammer hammer plate plate height 5 mm settle 0 ke 1e-4 hold 10 ms max_time 0.5 s
+print \"duration\", drop.duration
+";
+    let (out, path) = run("layer_stress", main);
+    let (t, _) = read(&path, "histories/layer_stress_pad/time");
+    let (szz, units) = read(&path, "histories/layer_stress_pad/value");
+    assert_eq!(units, "Pa");
+    let (force_t, _) = read(&path, "histories/impact_force/time");
+    assert_eq!(t, force_t, "sampled with the impact force");
+    let (peak, units) = read(&path, "drops/layer_stress/pad");
+    assert_eq!(units, "Pa");
+    assert_eq!(peak.len(), 1);
+    let g = 9.81;
+    let sample_kg = 2500.0 * 4.0 / 3.0 * std::f64::consts::PI * 0.01f64.powi(3);
+    let statics = -(10.0 + 10.0 + sample_kg) * g / 0.16 - 100.0 * g * 0.05 / 2.0;
+    let last = *szz.last().unwrap();
+    eprintln!("{out}pad szz at the end {last} Pa, statics {statics} Pa, peak compression {} Pa", peak[0]);
+    assert!(numbers(&out, "duration")[0] < 0.5, "the drop must end at rest, not at max_time");
+    assert!((last - statics).abs() < 0.02 * statics.abs(), "at rest {last} Pa, statics {statics} Pa");
+    let most = -szz.iter().copied().fold(0.0, f64::min);
+    assert_eq!(peak[0], most, "the largest compression of the history");
+    assert!(peak[0] > 1.2 * statics.abs(), "the impact loads the pad beyond its static load: {} Pa", peak[0]);
+}
+
 /// After N drops every `/drops/` dataset holds N values and names its unit; a user probe and
 /// the `drop_end` event see each drop; settlement is cumulative (never decreases here).
 /// The contact probes count a breakable grain's rigid fragments as one particle: two grains
@@ -285,4 +337,27 @@ fn two_caught_drops_keep_the_energy_balance() {
     let (rel, _) = read(&path, "drops/balance_error_relative");
     assert_eq!(rel.len(), 2);
     assert!(rel.iter().all(|x| x.abs() < 1e-3), "per-drop balance errors {rel:?}");
+}
+
+/// A per-drop value that starts at a later drop (a probe a resumed run adds, or a layer's
+/// stress after a restore of drops without it) is written as that drop's entry: the drops
+/// before it read NaN, so the dataset stays aligned with `/drops/height`.
+#[test]
+fn a_probe_that_starts_late_stays_aligned_with_the_drops() {
+    use impact::output::{ResultsFile, RunMeta};
+    let dir = common::scratch_dir("drops", "late_probe");
+    let path = dir.join("late.h5");
+    let meta =
+        RunMeta { script_path: String::new(), script_source: String::new(), seed: 0, command_line: String::new() };
+    let mut f = ResultsFile::create(&path, &meta).unwrap();
+    f.append_at("drops/late", 2, 7.0, "m").unwrap();
+    f.append_at("drops/late", 3, 8.0, "m").unwrap();
+    f.append_at("drops/early", 0, 1.0, "m").unwrap();
+    f.flush("completed").unwrap();
+    drop(f);
+    let (late, units) = read(&path, "drops/late");
+    assert_eq!(units, "m");
+    assert!(late.len() == 4 && late[0].is_nan() && late[1].is_nan(), "{late:?}");
+    assert_eq!(&late[2..], &[7.0, 8.0]);
+    assert_eq!(read(&path, "drops/early").0, vec![1.0]);
 }

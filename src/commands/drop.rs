@@ -25,6 +25,7 @@
 //!    keeps every completed drop), and `drop_end` fires with the drop number.
 
 use super::model::{flush, run_steps};
+use crate::output::schema;
 use crate::probes::drops::{DropEnergy, DropProbe, DropRecord, DropReference, EnergyState};
 use crate::probes::lateral::{Outline, displacements};
 use crate::probes::{Butterworth, DropProgress, pulse};
@@ -37,6 +38,7 @@ type Interp = Interpreter<Session>;
 /// Built-in dataset names under `/drops/` that a user probe may not take.
 const RESERVED: &[&str] = &[
     "height",
+    "layer_stress",
     "start_time",
     "duration",
     "settlement",
@@ -59,7 +61,8 @@ pub(super) fn register(r: &mut Registry<Session>) {
     r.add_command(CommandSpec {
         path: "drop",
         doc: "One drop of the hammer body onto the plate body from `height`, run until the sample \
-              settles; per-drop probes go to /drops/, the force history to /histories/impact_force; \
+              settles; per-drop probes go to /drops/, the force history to /histories/impact_force \
+              and, with zones, each layer's vertical stress to /histories/layer_stress_LAYER; \
               fires `drop_end`. Repeat in a loop for repeated drops.",
         args: vec![
             ArgSpec::key("hammer", ArgKind::Name, "the hammer (a rigid body)").required(),
@@ -439,6 +442,9 @@ fn run_drop(it: &mut Interp, spec: &DropSpec, impact_energy: f64, t0: f64) -> Re
             None => None,
         };
     it.host.drops.samples.clear();
+    let s = &mut it.host;
+    let layers = s.zones.as_ref().and_then(|z| z.body.as_ref()).map(|b| &b.layer_zones);
+    s.layer_samples.reset(layers.into_iter().flat_map(|l| l.keys()));
     // The force at release (the hammer may rest on the plate), where the impulse starts.
     let force_at_release = impact_force(&it.host, spec.hammer);
     let (mut peak_raw, mut max_ke, mut max_strain) = (0.0f64, 0.0f64, 0.0f64);
@@ -461,6 +467,7 @@ fn run_drop(it: &mut Interp, spec: &DropSpec, impact_energy: f64, t0: f64) -> Re
         smp.time.push(t);
         smp.impact_force.push(f);
         smp.plate_acceleration.push(acc);
+        sample_layers(s)?;
         if let Some(p) = s.progress.as_mut() {
             p.set_sim_time(t);
         }
@@ -504,6 +511,15 @@ fn run_drop(it: &mut Interp, spec: &DropSpec, impact_energy: f64, t0: f64) -> Re
     let width = pulse::half_peak_width(&smp.time, measured);
     let impulse = pulse::impulse(t0, force_at_release, &smp.time, &smp.impact_force);
     Ok(DropPeaks { force: peak, force_raw: peak_raw, width, impulse, kinetic: max_ke, strain: max_strain })
+}
+
+/// Appends each zone layer's mean vertical stress now to the drop's layer samples.
+fn sample_layers(s: &mut Session) -> Result<(), RuntimeError> {
+    let Some(body) = s.zones.as_ref().and_then(|z| z.body.as_ref()) else { return Ok(()) };
+    for (zones, szz) in body.layer_zones.values().zip(s.layer_samples.szz.iter_mut()) {
+        szz.push(body.mean_szz(zones).map_err(crate::zones::zone_error)?);
+    }
+    Ok(())
 }
 
 /// Raises a hammer put back at `plate + offset` until its face just clears the plate (within
@@ -587,19 +603,31 @@ fn write_drop(it: &mut Interp, record: &DropRecord) -> Result<(), RuntimeError> 
         probe_values.push((format!("drops/{}", p.name), x, units));
     }
     let s = &mut it.host;
+    // The layers' largest compression goes with the user probes: the model file keeps them
+    // for a restore to write back.
+    for (layer, compression) in s.layer_samples.peak_compression() {
+        probe_values.push((format!("drops/{}/{layer}", schema::drops::LAYER_STRESS), compression, "Pa".into()));
+    }
     s.drops.probe_values.push(probe_values);
+    let drop_index = s.drops.probe_values.len() - 1;
     let Some(out) = s.results.as_mut() else { return Ok(()) };
     let write = |e: crate::output::OutputError| err("impact::output::write", e.to_string());
     for (name, v, unit) in record.datasets() {
         out.append(&name, &[v], unit).map_err(write)?;
     }
     for (name, v, unit) in s.drops.probe_values.last().into_iter().flatten() {
-        out.append(name, &[*v], unit).map_err(write)?;
+        out.append_at(name, drop_index, *v, unit).map_err(write)?;
     }
     let smp = &s.drops.samples;
     for (name, values, unit) in smp.histories() {
         out.append(&format!("histories/{name}/time"), &smp.time, "s").map_err(write)?;
         out.append(&format!("histories/{name}/value"), values, unit).map_err(write)?;
+    }
+    let layers = &s.layer_samples;
+    for (layer, values) in layers.names.iter().zip(&layers.szz) {
+        let name = format!("histories/{}_{layer}", schema::drops::H_LAYER_STRESS);
+        out.append(&format!("{name}/time"), &smp.time, "s").map_err(write)?;
+        out.append(&format!("{name}/value"), values, "Pa").map_err(write)?;
     }
     Ok(())
 }

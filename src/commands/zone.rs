@@ -689,13 +689,7 @@ fn register_functions(r: &mut Registry<Session>) {
                     .at(sp)
                     .with_help(format!("layers: {}", known.join(", ")))
             })?;
-            let (mut sv, mut v) = (0.0, 0.0);
-            for &z in zones {
-                let vol = b.model.zone_volume(z).map_err(zone_error)?;
-                sv += b.model.zone_stress(z).map_err(zone_error)?.0[2] * vol;
-                v += vol;
-            }
-            Ok(Value::num(if v > 0.0 { sv / v } else { 0.0 }, Dim::PRESSURE))
+            Ok(Value::num(b.mean_szz(zones).map_err(zone_error)?, Dim::PRESSURE))
         },
     ));
     let joules = |name, doc, run| FunctionSpec { name, doc, params: vec![], returns: num(Dim::ENERGY), run };

@@ -96,6 +96,16 @@ impl ResultsFile {
         ds.resize(new).and_then(|()| ds.write_slice(values, old..new)).map_err(|source| self.write_err(name, source))
     }
 
+    /// Appends `value` to the growing 1-D dataset at `name` as its entry `index` (0-based),
+    /// first filling the entries before it that the dataset lacks with NaN: a per-drop dataset
+    /// that starts at a later drop (a probe a resumed run adds) stays aligned with the drops.
+    pub fn append_at(&mut self, name: &str, index: usize, value: f64, units: &str) -> Result<(), OutputError> {
+        let have = self.file.dataset(name).ok().and_then(|ds| ds.shape().first().copied()).unwrap_or(0);
+        let mut values = vec![f64::NAN; index.saturating_sub(have)];
+        values.push(value);
+        self.append(name, &values, units)
+    }
+
     /// Writes a fixed 2-D dataset (`rows` x `cols`, row-major), e.g. a snapshot of positions.
     pub fn write_matrix(&mut self, name: &str, data: &[f64], cols: usize, units: &str) -> Result<(), OutputError> {
         check_name(name)?;

@@ -105,4 +105,8 @@ pub mod drops {
     pub const H_IMPACT_FORCE: &str = "impact_force";
     pub const H_IMPACT_FORCE_FILTERED: &str = "impact_force_filtered";
     pub const H_PLATE_ACCELERATION: &str = "plate_acceleration";
+    /// Prefix of the zone layers' vertical stress histories, `layer_stress_<layer>`.
+    pub const H_LAYER_STRESS: &str = "layer_stress";
+    /// Group (under `/drops/`) of each zone layer's largest compression during the drop.
+    pub const LAYER_STRESS: &str = "layer_stress";
 }

@@ -194,6 +194,33 @@ impl DropSamples {
     }
 }
 
+/// The zone layers' vertical stress through the drop being run: the history
+/// `/histories/layer_stress_<layer>` and the drop's largest compression
+/// `/drops/layer_stress/<layer>`. Not in a model file (each drop refills it), so a model file's
+/// layout does not depend on it.
+#[derive(Debug, Default)]
+pub struct LayerSamples {
+    /// The layers' names (the zone model's, in name order).
+    pub names: Vec<String>,
+    /// Per layer, its volume-mean vertical stress szz at each drop sample, tension positive [Pa].
+    pub szz: Vec<Vec<f64>>,
+}
+
+impl LayerSamples {
+    /// Empties the buffers for a drop of a model with the layers `names`.
+    pub fn reset<'a>(&mut self, names: impl Iterator<Item = &'a String>) {
+        self.names.clear();
+        self.names.extend(names.cloned());
+        self.szz.resize(self.names.len(), Vec::new());
+        self.szz.iter_mut().for_each(Vec::clear);
+    }
+
+    /// Each layer's largest compression over the drop, `-min szz` (compression positive) [Pa].
+    pub fn peak_compression(&self) -> impl Iterator<Item = (&str, f64)> {
+        self.names.iter().zip(&self.szz).map(|(n, v)| (n.as_str(), -v.iter().copied().fold(0.0, f64::min)))
+    }
+}
+
 /// The drops of a run so far.
 #[derive(serde::Serialize, serde::Deserialize, Debug, Default)]
 pub struct DropSeries {
