@@ -2,7 +2,8 @@
 //! reader needs (every element closed in order, attributes quoted) and the XDMF 3 model (each
 //! `DataItem` of `Format="HDF"` names `file.h5:/path` whose shape equals its `Dimensions`).
 
-use impact::app::{self, Capture, RunOptions, Sink};
+mod common;
+
 use std::path::Path;
 
 /// A parsed element: name, attributes and text.
@@ -73,9 +74,7 @@ fn attr<'a>(e: &'a Element, key: &str) -> &'a str {
 /// collection, at increasing times, and every data item points at a dataset of that shape.
 #[test]
 fn xdmf_sidecar_references_snapshot_datasets() {
-    let dir = std::env::temp_dir().join(format!("impact-snapshot-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::scratch_dir("snapshot", "bed");
     let script = "set seed 2
 material glass density 2500 kg/m^3 kn 1e5 N/m ks 1e5 N/m friction 0.5 damping 0.5
 wall plane origin (0, 0, 0) normal (0, 0, 1) material glass
@@ -90,17 +89,7 @@ snapshot
 ";
     std::fs::write(dir.join("main.impact"), script).unwrap();
     let h5 = dir.join("bed.h5");
-    let opts = RunOptions {
-        script: dir.join("main.impact"),
-        output: Some(h5.clone()),
-        threads: Some(1),
-        seed: None,
-        command_line: String::new(),
-        params: Vec::new(),
-    };
-    if let Err(e) = app::run(&opts, Sink::Capture(Capture::default())) {
-        panic!("{e}");
-    }
+    common::run_script(&dir.join("main.impact"), &h5, 1, None).unwrap_or_else(|e| panic!("{e}"));
     let text = std::fs::read_to_string(dir.join("bed.xdmf")).expect("the sidecar is written beside the results");
     let elements = parse_xml(&text).unwrap_or_else(|e| panic!("not well-formed: {e}\n{text}"));
     assert_eq!(elements[0].name, "Xdmf");
@@ -145,9 +134,7 @@ fn check_items(elements: &[Element], f: &hdf5::File, h5: &str) -> usize {
 /// spheres moving apart symmetrically, its point stays midway between them, at x = 105 mm.
 #[test]
 fn snapshots_hold_zone_stresses_and_broken_bonds() {
-    let dir = std::env::temp_dir().join(format!("impact-snapshot-zones-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::scratch_dir("snapshot", "zones");
     let script = "zone material mat elastic density 950 kg/m^3 young 15.68 MPa poisson 0.44 local_damping 0.8
 zone box from (0 m, 0 m, 0 m) to (10 mm, 10 mm, 10 mm) size (1, 1, 10) material mat name mat
 zone support bottom fixed
@@ -167,17 +154,7 @@ snapshot
 ";
     std::fs::write(dir.join("main.impact"), script).unwrap();
     let h5 = dir.join("zones.h5");
-    let opts = RunOptions {
-        script: dir.join("main.impact"),
-        output: Some(h5.clone()),
-        threads: Some(1),
-        seed: None,
-        command_line: String::new(),
-        params: Vec::new(),
-    };
-    if let Err(e) = app::run(&opts, Sink::Capture(Capture::default())) {
-        panic!("{e}");
-    }
+    common::run_script(&dir.join("main.impact"), &h5, 1, None).unwrap_or_else(|e| panic!("{e}"));
     let f = hdf5::File::open(&h5).unwrap();
     let read = |name: &str| -> Vec<f64> { f.dataset(&format!("snapshots/1/{name}")).unwrap().read_raw().unwrap() };
 
