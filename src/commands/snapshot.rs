@@ -93,7 +93,7 @@ fn broken_bond_points(w: &impact_dem::World) -> Vec<impact_dem::Vec3> {
 fn zone_snapshot(body: &crate::zones::ZoneBody) -> Result<ZoneSnapshot, RuntimeError> {
     let m = &body.model;
     let n = m.zone_count();
-    let fail = |e: impact_continuum::ContinuumError| RuntimeError::new("impact::zone::internal", e.to_string());
+    let fail = crate::zones::zone_error;
     let mut z = ZoneSnapshot {
         nodes: m.positions().to_vec(),
         hexahedra: Vec::with_capacity(n),
